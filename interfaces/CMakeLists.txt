@@ -8,19 +8,16 @@ find_package(std_msgs REQUIRED)
 find_package(geometry_msgs REQUIRED)
 find_package(sensor_msgs REQUIRED)
 find_package(trajectory_msgs REQUIRED)
-find_package(action_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ErrorCode.msg"
-  "msg/JointTolerance.msg"
   "msg/ControllerState.msg"
   "srv/ComputeFK.srv"
   "srv/ComputeIK.srv"
   "srv/ComputeDynamics.srv"
   "srv/PlanTrajectory.srv"
   "srv/SetControlMode.srv"
-  "action/FollowJointTrajectory.action"
-  DEPENDENCIES builtin_interfaces std_msgs geometry_msgs sensor_msgs trajectory_msgs action_msgs
+  DEPENDENCIES builtin_interfaces std_msgs geometry_msgs sensor_msgs trajectory_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

@@ -3,7 +3,7 @@
 <package format="3">
   <name>arm_interfaces</name>
   <version>0.1.0</version>
-  <description>Messages, services and actions of arm_suite: FK, IK, dynamics, trajectory planning and control of a serial manipulator.</description>
+  <description>Messages and services of arm_suite: FK, IK, dynamics, trajectory planning and control of a serial manipulator (its trajectory action is control_msgs/action/FollowJointTrajectory).</description>
   <maintainer email="arm-suite@example.org">arm_suite developers</maintainer>
   <license>Apache-2.0</license>
 
@@ -15,7 +15,6 @@
   <depend>geometry_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>trajectory_msgs</depend>
-  <depend>action_msgs</depend>
 
   <exec_depend>rosidl_default_runtime</exec_depend>
   <member_of_group>rosidl_interface_packages</member_of_group>

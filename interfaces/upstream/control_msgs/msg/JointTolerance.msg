@@ -1,0 +1,6 @@
+# How far one joint may stray from its set-point.
+# 0 = keep the server's default; -1 = no limit for this joint.
+string name
+float64 position  # rad (revolute) or m (prismatic)
+float64 velocity  # rad/s or m/s
+float64 acceleration  # rad/s^2 or m/s^2
