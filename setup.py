@@ -13,7 +13,9 @@ NODES = {
     "trajectory_server": "arm_control.nodes.trajectory_server:main",
     "ik_server": "arm_kinematics.nodes.ik_server:main",
     "dynamics_server": "arm_dynamics.nodes.dynamics_server:main",
+    "robot_markers": "arm_kinematics.nodes.robot_markers:main",
     "arm_bringup": "arm_control.bringup:main",
+    "arm-suite": "arm_control.nodes.cli.main:main",
 }
 
 setup(

@@ -18,10 +18,11 @@ import time
 from importlib.metadata import entry_points
 
 # Start order: the driver first, so the others find /joint_states.
-START_ORDER = ("sim_driver", "fk_publisher", "ik_server", "dynamics_server", "trajectory_server",
-               "arm_controller", "bag_recorder")
-# Not started by default: the player replays a bag and would fight the driver.
-NOT_BY_DEFAULT = ("arm_bringup", "bag_player")
+START_ORDER = ("sim_driver", "fk_publisher", "robot_markers", "ik_server", "dynamics_server",
+               "trajectory_server", "arm_controller", "bag_recorder")
+# Not started by default: the player replays a bag and would fight the driver; arm-suite is
+# the command-line client, not a node.
+NOT_BY_DEFAULT = ("arm_bringup", "bag_player", "arm-suite")
 STOP_GRACE = 10.0   # s between SIGINT and SIGKILL
 
 
@@ -52,6 +53,16 @@ def find_executable(name):
     return shutil.which(name)
 
 
+def describe_exit(code):
+    """' (killed by SIGKILL)' for a negative Popen code, '' otherwise."""
+    if code is not None and code < 0:
+        try:
+            return f" (killed by {signal.Signals(-code).name})"
+        except ValueError:
+            return f" (killed by signal {-code})"
+    return ""
+
+
 class Bringup:
     def __init__(self, nodes, ros_args, log=print):
         self.nodes = nodes
@@ -70,7 +81,7 @@ class Bringup:
             self.log(f"[arm_bringup] started {name} (pid {self.processes[name].pid})")
 
     def request_stop(self, signum=None, frame=None):
-        self.stopping = True
+        self.stopping = signal.Signals(signum).name if signum else "a stop request"
 
     def watch(self, duration=None):
         """Block until a stop request, the duration, or a node's death; return the exit code."""
@@ -79,12 +90,16 @@ class Bringup:
             for name, p in self.processes.items():
                 code = p.poll()
                 if code is not None:
-                    self.log(f"[arm_bringup] {name} exited with code {code}; stopping the others")
+                    self.log(f"[arm_bringup] {name} exited with code {code}{describe_exit(code)}; "
+                             "stopping the others")
                     self.stop()
-                    return code if code != 0 else 1
+                    return code if code > 0 else 1
             if deadline is not None and time.monotonic() >= deadline:
+                self.log(f"[arm_bringup] --duration {duration:g} s elapsed; stopping the nodes")
                 break
             time.sleep(0.05)
+        if self.stopping:
+            self.log(f"[arm_bringup] received {self.stopping}; stopping the nodes")
         return self.stop()
 
     def stop(self):
@@ -102,8 +117,11 @@ class Bringup:
                 p.kill()
                 code = p.wait()
             if code not in (0, -signal.SIGINT, 130):
-                self.log(f"[arm_bringup] {name} stopped with code {code}")
+                self.log(f"[arm_bringup] {name} stopped with code {code}{describe_exit(code)}")
                 worst = worst or (code if code > 0 else 1)
+        if self.processes:
+            outcome = " cleanly" if worst == 0 else f"; exit code {worst}"
+            self.log(f"[arm_bringup] all nodes stopped{outcome}")
         return worst
 
 

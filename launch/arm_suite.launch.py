@@ -14,7 +14,8 @@ from launch import LaunchDescription
 
 # (executable, node name), in arm_bringup's start order.
 NODES = (("sim_driver", "sim_driver"), ("fk_publisher", "forward_kinematics"),
-         ("ik_server", "inverse_kinematics"), ("dynamics_server", "dynamics"),
+         ("robot_markers", "robot_markers"), ("ik_server", "inverse_kinematics"),
+         ("dynamics_server", "dynamics"),
          ("trajectory_server", "trajectory_planner"))
 
 

@@ -54,3 +54,14 @@ def test_unknown_command_fails_with_the_list_of_commands():
     result = run_arm("fly")
     assert result.returncode != 0
     assert "setup, demo, test, bench" in result.stderr
+
+
+def test_env_twice_adds_each_path_entry_once():
+    script = f'eval "$({ARM} env)"; eval "$({ARM} env)"; printf "%s\\n%s\\n" "$PATH" "$AMENT_PREFIX_PATH"'
+    env = dict(os.environ, PATH="/usr/bin:/bin", AMENT_PREFIX_PATH="/opt/other")
+    result = subprocess.run(["bash", "-c", script], capture_output=True, text=True, env=env, timeout=60)
+    assert result.returncode == 0, result.stderr
+    path, ament = result.stdout.splitlines()
+    venv = str(ROOT / ".venv")
+    assert path.split(":") == [venv + "/bin", "/usr/bin", "/bin"]
+    assert ament.split(":") == [venv, "/opt/other"]

@@ -45,6 +45,8 @@ def test_bringup_runs_the_driver_as_its_own_process_and_stops_cleanly_on_sigint(
     assert len(children) == 1, "the driver runs as a separate process"
     proc.popen.send_signal(signal.SIGINT)
     assert proc.popen.wait(timeout=20) == 0
+    assert "received SIGINT; stopping the nodes" in proc.log()
+    assert "all nodes stopped cleanly" in proc.log()
     assert not any(os.path.exists(f"/proc/{c}") and open(f"/proc/{c}/stat").read().split()[2] != "Z"
                    for c in children)
 
@@ -56,6 +58,7 @@ def test_bringup_forwards_sigterm(ros, robot_path):
     ros.spin_until(lambda: len(seen) >= 1, 30.0, "/joint_states")
     proc.popen.send_signal(signal.SIGTERM)
     assert proc.popen.wait(timeout=20) == 0
+    assert "received SIGTERM" in proc.log()
 
 
 def test_bringup_exits_non_zero_when_a_node_dies(ros, robot_path):
@@ -66,7 +69,7 @@ def test_bringup_exits_non_zero_when_a_node_dies(ros, robot_path):
     (driver,) = child_pids(proc.popen.pid)
     os.kill(driver, signal.SIGKILL)
     assert proc.popen.wait(timeout=20) != 0
-    assert "sim_driver exited with code" in proc.log()
+    assert "sim_driver exited with code -9 (killed by SIGKILL); stopping the others" in proc.log()
 
 
 def test_bringup_rejects_an_unknown_node(ros, robot_path):

@@ -31,13 +31,30 @@ from arm_control.simulation import (
 )
 from arm_kinematics.nodes.ros_common import (
     RELIABLE,
+    ROBOT_PARAMETERS,
     JointStateError,
-    declare,
+    Parameter,
+    declare_parameters,
     declare_robot,
     positions_from_joint_state,
     run_node,
 )
 
+PARAMETERS = ROBOT_PARAMETERS + (
+    Parameter("publish_rate", 100.0, "Rate of /joint_states (realtime mode)", "Hz", 1.0, 2000.0),
+    Parameter("physics_rate", 1000.0, "Rate of the fixed simulation step", "Hz", 1.0, 20000.0),
+    Parameter("command_interface", "position", "Field of /joint_commands that drives the joints",
+              choices=COMMAND_INTERFACES),
+    Parameter("time_mode", "realtime", "realtime: steps follow the wall clock; lockstep: one "
+              "lockstep_period per /joint_commands message, /clock published",
+              choices=("realtime", "lockstep")),
+    Parameter("lockstep_period", 0.0, "Simulated time per command in lockstep; 0 = 1/publish_rate",
+              "s", 0.0, 10.0),
+    Parameter("command_timeout", 0.0, "Hold (position/velocity) or brake (effort) when no command "
+              "arrives for this long; 0 = never", "s", 0.0, 3600.0),
+    Parameter("initial_positions", [float("nan")], "Initial joint positions in the model's joint "
+              "order; [nan] = zero or mid-range", "rad | m"),
+)
 MAX_CATCH_UP_STEPS = 20   # a stalled process skips time rather than run a burst of steps
 
 
@@ -51,25 +68,10 @@ class SimDriver(Node):
     def __init__(self):
         super().__init__("sim_driver")
         self.model = declare_robot(self)
-        self.publish_rate = declare(self, "publish_rate", 100.0, "Rate of /joint_states (realtime mode)",
-                                    "Hz", 1.0, 2000.0)
-        self.physics_rate = declare(self, "physics_rate", 1000.0, "Rate of the fixed simulation step", "Hz",
-                                    1.0, 20000.0)
-        interface = declare(self, "command_interface", "position",
-                            "Field of /joint_commands that drives the joints", choices=COMMAND_INTERFACES)
-        self.time_mode = declare(self, "time_mode", "realtime",
-                                 "realtime: steps follow the wall clock; lockstep: one lockstep_period "
-                                 "per /joint_commands message, /clock published",
-                                 choices=("realtime", "lockstep"))
-        self.lockstep_period = declare(self, "lockstep_period", 0.0,
-                                       "Simulated time per command in lockstep; 0 = 1/publish_rate", "s",
-                                       0.0, 10.0) or 1.0 / self.publish_rate
-        self.command_timeout = declare(self, "command_timeout", 0.0,
-                                       "Hold (position/velocity) or brake (effort) when no command arrives "
-                                       "for this long; 0 = never", "s", 0.0, 3600.0)
-        initial = declare(self, "initial_positions", [float("nan")],
-                          "Initial joint positions in the model's joint order; [nan] = zero or mid-range",
-                          "rad | m")
+        p = declare_parameters(self, PARAMETERS)
+        self.publish_rate, self.physics_rate, interface = p.publish_rate, p.physics_rate, p.command_interface
+        self.time_mode, self.command_timeout, initial = p.time_mode, p.command_timeout, p.initial_positions
+        self.lockstep_period = p.lockstep_period or 1.0 / self.publish_rate
         q0 = default_initial_positions(self.model) if np.isnan(initial).all() else np.array(initial)
         simulator = DynamicJointSimulator if interface == "effort" else KinematicJointSimulator
         self.sim = simulator(self.model, q0, interface)
@@ -159,7 +161,7 @@ class SimDriver(Node):
 
 
 def main(args=None):
-    run_node(SimDriver, args)
+    run_node(SimDriver, args, PARAMETERS)
 
 
 if __name__ == "__main__":

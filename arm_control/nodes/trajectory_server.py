@@ -19,12 +19,18 @@ from arm_control.trajectory.planner import TrajectoryRequest, plan_request
 from arm_control.trajectory.records import JointState
 from arm_kinematics.nodes.conversions import PoseError, transform_from_pose
 from arm_kinematics.nodes.ros_common import (
+    ROBOT_PARAMETERS,
     JointStateError,
-    declare,
+    Parameter,
+    declare_parameters,
     declare_robot,
     positions_from_joint_state,
     run_node,
     subscribe_joint_states,
+)
+
+PARAMETERS = ROBOT_PARAMETERS + (
+    Parameter("default_sample_period", 0.01, "Sampling period when a request gives 0", "s", 1e-4, 10.0),
 )
 
 
@@ -44,8 +50,7 @@ class TrajectoryPlanner(Node):
         super().__init__("trajectory_planner")
         self.model = declare_robot(self)
         self.limits = JointLimits.from_model(self.model)
-        self.default_period = declare(self, "default_sample_period", 0.01,
-                                      "Sampling period when a request gives 0", "s", 1e-4, 10.0)
+        self.default_period = declare_parameters(self, PARAMETERS).default_sample_period
         self.latest = None
         subscribe_joint_states(self, self.model, self.on_joint_state)
         self.create_service(PlanTrajectory, "/plan_trajectory", self.on_plan)
@@ -156,7 +161,7 @@ class TrajectoryPlanner(Node):
 
 
 def main(args=None):
-    run_node(TrajectoryPlanner, args)
+    run_node(TrajectoryPlanner, args, PARAMETERS)
 
 
 if __name__ == "__main__":

@@ -14,10 +14,11 @@ from rclpy.node import Node
 
 from arm_dynamics import forward_dynamics, inverse_dynamics, state_space_terms
 from arm_kinematics.nodes.conversions import vector_from_wrench
-from arm_kinematics.nodes.ros_common import declare_robot, run_node
+from arm_kinematics.nodes.ros_common import ROBOT_PARAMETERS, declare_robot, run_node
 
 METHODS = ("newton_euler", "lagrange", "pinocchio")
 MODES = ("inverse", "forward")
+PARAMETERS = ROBOT_PARAMETERS
 
 
 class RequestError(ValueError):
@@ -105,7 +106,7 @@ class Dynamics(Node):
 
 
 def main(args=None):
-    run_node(Dynamics, args)
+    run_node(Dynamics, args, PARAMETERS)
 
 
 if __name__ == "__main__":

@@ -21,8 +21,10 @@ from arm_kinematics.nodes.conversions import (
 )
 from arm_kinematics.nodes.ros_common import (
     RELIABLE,
+    ROBOT_PARAMETERS,
     JointStateError,
-    declare,
+    Parameter,
+    declare_parameters,
     declare_robot,
     positions_from_joint_state,
     run_node,
@@ -37,14 +39,17 @@ try:   # /tf only where tf2_msgs exists (a full ROS install); the PyPI wheels ha
 except ImportError:
     TFMessage = None
 
+PARAMETERS = ROBOT_PARAMETERS + (
+    Parameter("publish_link_poses", True, "Publish /link_poses (every link frame) on each joint state"),
+)
+
 
 class ForwardKinematics(Node):
     def __init__(self):
         super().__init__("forward_kinematics")
         self.model = declare_robot(self)
         self.backend = KinematicsBackend(self.model)    # Pinocchio: the fast single-call path
-        self.publish_link_poses = declare(self, "publish_link_poses", True,
-                                          "Publish /link_poses (every link frame) on each joint state")
+        self.publish_link_poses = declare_parameters(self, PARAMETERS).publish_link_poses
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.pose_pub = self.create_publisher(PoseStamped, "/tool_pose", RELIABLE)
@@ -149,7 +154,7 @@ class ForwardKinematics(Node):
 
 
 def main(args=None):
-    run_node(ForwardKinematics, args)
+    run_node(ForwardKinematics, args, PARAMETERS)
 
 
 if __name__ == "__main__":

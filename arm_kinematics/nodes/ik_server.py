@@ -13,8 +13,10 @@ from rclpy.node import Node
 from arm_kinematics.ik import solve_ik
 from arm_kinematics.nodes.conversions import PoseError, joint_state_message, transform_from_pose
 from arm_kinematics.nodes.ros_common import (
+    ROBOT_PARAMETERS,
     JointStateError,
-    declare,
+    Parameter,
+    declare_parameters,
     declare_robot,
     positions_from_joint_state,
     run_node,
@@ -24,19 +26,22 @@ from arm_kinematics.nodes.ros_common import (
 SOLVERS = ("auto", "analytic", "numeric")
 STATUS_CODES = {"SUCCESS": ErrorCode.SUCCESS, "NO_IK_SOLUTION": ErrorCode.NO_IK_SOLUTION,
                 "TIMED_OUT": ErrorCode.TIMED_OUT}
+PARAMETERS = ROBOT_PARAMETERS + (
+    Parameter("default_timeout", 0.005, "Solve budget when a request's timeout is 0", "s", 1e-6, 60.0),
+    Parameter("position_tolerance", 1e-5, "Accepted position error when a request gives 0", "m",
+              1e-12, 1.0),
+    Parameter("orientation_tolerance", 1e-5, "Accepted orientation error when a request gives 0",
+              "rad", 1e-12, 3.2),
+)
 
 
 class InverseKinematics(Node):
     def __init__(self):
         super().__init__("inverse_kinematics")
         self.model = declare_robot(self)
-        self.default_timeout = declare(self, "default_timeout", 0.005,
-                                       "Solve budget when a request's timeout is 0", "s", 1e-6, 60.0)
-        self.position_tolerance = declare(self, "position_tolerance", 1e-5,
-                                          "Accepted position error when a request gives 0", "m", 1e-12, 1.0)
-        self.orientation_tolerance = declare(self, "orientation_tolerance", 1e-5,
-                                             "Accepted orientation error when a request gives 0", "rad",
-                                             1e-12, 3.2)
+        p = declare_parameters(self, PARAMETERS)
+        self.default_timeout = p.default_timeout
+        self.position_tolerance, self.orientation_tolerance = p.position_tolerance, p.orientation_tolerance
         self.latest_q = None
         mid = 0.5 * (self.model.lower + self.model.upper)
         solve_ik(self.model, self.model.fk(mid), seed=mid)   # first call builds caches: not in a request
@@ -123,7 +128,7 @@ class InverseKinematics(Node):
 
 
 def main(args=None):
-    run_node(InverseKinematics, args)
+    run_node(InverseKinematics, args, PARAMETERS)
 
 
 if __name__ == "__main__":

@@ -3,6 +3,10 @@
 Thin ROS glue only; the math stays in the pure packages.
 """
 import math
+import os
+import sys
+from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -12,47 +16,99 @@ from sensor_msgs.msg import JointState
 from arm_kinematics.robot_files import DEFAULT_ROBOT, load_robot
 
 
+@dataclass(frozen=True)
+class Parameter:
+    """One ROS parameter of a node: the single place its name, default, meaning, unit and range
+    are written. The node declares it from here and `--help` prints it from here, so the two
+    cannot drift. `choices` for a string parameter; `minimum`/`maximum` for numbers (each
+    element of an array)."""
+    name: str
+    default: object
+    description: str
+    unit: str = ""
+    minimum: float | None = None
+    maximum: float | None = None
+    choices: tuple = ()
+    read_only: bool = False
+
+    def descriptor(self):
+        """rcl_interfaces ParameterDescriptor. The unit and range are written into the
+        description too, so `ros2 param describe` shows them even for types whose range ROS
+        cannot express (strings, arrays)."""
+        text = self.description
+        if self.unit:
+            text += f" [{self.unit}]"
+        if self.choices:
+            text += f" (one of: {', '.join(self.choices)})"
+        descriptor = ParameterDescriptor(description=text, read_only=self.read_only)
+        if self.minimum is not None or self.maximum is not None:
+            lo = -math.inf if self.minimum is None else self.minimum
+            hi = math.inf if self.maximum is None else self.maximum
+            default = self.default
+            if isinstance(default, bool) or not isinstance(default, (int, float)):
+                descriptor.additional_constraints = f"each value in [{lo}, {hi}]"
+            elif isinstance(default, int):
+                descriptor.integer_range = [IntegerRange(from_value=int(max(lo, -2**63)),
+                                                         to_value=int(min(hi, 2**63 - 1)), step=0)]
+            else:
+                descriptor.floating_point_range = [FloatingPointRange(from_value=float(lo),
+                                                                      to_value=float(hi), step=0.0)]
+        elif self.choices:
+            descriptor.additional_constraints = "one of: " + ", ".join(self.choices)
+        return descriptor
+
+    def declare(self, node):
+        """Declare on `node` (once; a second call returns the value) and return the value."""
+        if node.has_parameter(self.name):
+            return node.get_parameter(self.name).value
+        value = node.declare_parameter(self.name, self.default, self.descriptor()).value
+        if self.choices and value not in self.choices:
+            raise ValueError(f"parameter {self.name!r} must be one of {', '.join(self.choices)}, "
+                             f"got {value!r}")
+        return value
+
+    def help_text(self):
+        """Two lines for --help: name, default, unit, range; then the description."""
+        facts = [f"default {self.default!r}"]
+        if self.unit:
+            facts.append(f"unit {self.unit}")
+        if self.minimum is not None or self.maximum is not None:
+            lo = "-inf" if self.minimum is None else f"{self.minimum:g}"
+            hi = "inf" if self.maximum is None else f"{self.maximum:g}"
+            facts.append(f"range [{lo}, {hi}]")
+        if self.choices:
+            facts.append("one of " + ", ".join(self.choices))
+        if self.read_only:
+            facts.append("read-only")
+        return f"  {self.name} ({'; '.join(facts)})\n      {self.description}"
+
+
 def declare(node, name, default, description, unit="", minimum=None, maximum=None, choices=None,
             read_only=False):
-    """Declare a parameter with its description, unit and range, and return its value.
+    """Declare one parameter outside a table (kept for nodes that have none yet)."""
+    return Parameter(name, default, description, unit, minimum, maximum, tuple(choices or ()),
+                     read_only).declare(node)
 
-    The unit and range are written into the description too, so `ros2 param describe` shows
-    them even for types whose range ROS cannot express (strings, arrays).
-    """
-    text = description
-    if unit:
-        text += f" [{unit}]"
-    if choices:
-        text += f" (one of: {', '.join(choices)})"
-    descriptor = ParameterDescriptor(description=text, read_only=read_only)
-    if minimum is not None or maximum is not None:
-        lo = -math.inf if minimum is None else minimum
-        hi = math.inf if maximum is None else maximum
-        if isinstance(default, bool) or not isinstance(default, (int, float)):
-            descriptor.additional_constraints = f"each value in [{lo}, {hi}]"
-        elif isinstance(default, int):
-            descriptor.integer_range = [IntegerRange(from_value=int(max(lo, -2**63)),
-                                                     to_value=int(min(hi, 2**63 - 1)), step=0)]
-        else:
-            descriptor.floating_point_range = [FloatingPointRange(from_value=float(lo),
-                                                                  to_value=float(hi), step=0.0)]
-    elif choices:
-        descriptor.additional_constraints = "one of: " + ", ".join(choices)
-    value = node.declare_parameter(name, default, descriptor).value
-    if choices and value not in choices:
-        raise ValueError(f"parameter {name!r} must be one of {', '.join(choices)}, got {value!r}")
-    return value
+
+def declare_parameters(node, table):
+    """Declare every Parameter of `table` on `node`; their values by name."""
+    return SimpleNamespace(**{p.name: p.declare(node) for p in table})
+
+
+ROBOT_PARAMETERS = (
+    Parameter("robot", DEFAULT_ROBOT, "Robot description file (YAML of docs/design.md, or URDF)",
+              read_only=True),
+    Parameter("robot_description", "", "URDF XML of the robot; overrides `robot` when set",
+              read_only=True),
+    Parameter("base_link", "", "Base link of the chain in a URDF", read_only=True),
+    Parameter("tip_link", "", "Tip link of the chain in a URDF", read_only=True),
+)
 
 
 def declare_robot(node):
     """Declare robot / robot_description / base_link / tip_link and load the model once."""
-    robot = declare(node, "robot", DEFAULT_ROBOT,
-                    "Robot description file (YAML of DESIGN.md, or URDF)", read_only=True)
-    urdf = declare(node, "robot_description", "",
-                   "URDF XML of the robot; overrides `robot` when set", read_only=True)
-    base = declare(node, "base_link", "", "Base link of the chain in a URDF", read_only=True)
-    tip = declare(node, "tip_link", "", "Tip link of the chain in a URDF", read_only=True)
-    return load_robot(robot, urdf, base, tip)
+    p = declare_parameters(node, ROBOT_PARAMETERS)
+    return load_robot(p.robot, p.robot_description, p.base_link, p.tip_link)
 
 
 class JointStateError(ValueError):
@@ -103,11 +159,55 @@ def subscribe_joint_states(node, model, on_state):
     return node.create_subscription(JointState, "/joint_states", callback, RELIABLE)
 
 
-def run_node(node_class, args=None):
-    """main() of every node: init, spin, and a clean shutdown on Ctrl-C or SIGTERM.
+def wants_help(argv):
+    """True when -h/--help comes before --ros-args (after it, the words belong to ROS)."""
+    words = argv[1:]
+    if "--ros-args" in words:
+        words = words[:words.index("--ros-args")]
+    return "-h" in words or "--help" in words
 
+
+def print_node_help(node_class, parameters, executable):
+    """Usage, what the node does (its module docstring) and every parameter of its table."""
+    doc = (sys.modules[node_class.__module__].__doc__ or "").strip()
+    print(f"usage: {executable} [-h] [--ros-args -p NAME:=VALUE ... | --params-file FILE]\n")
+    if doc:
+        print(doc + "\n")
+    print("parameters (set with --ros-args -p NAME:=VALUE):")
+    for p in parameters:
+        print(p.help_text())
+
+
+RCLPY_OWN_PARAMETERS = {"use_sim_time", "start_type_description_service"}   # every rclpy node has them
+
+
+def check_declared(node, parameters):
+    """The node declared exactly its table (plus rclpy's own): a parameter added with a bare
+    declare() would be missing from --help."""
+    declared = set(node.list_parameters([], 0).names) - RCLPY_OWN_PARAMETERS
+    listed = {p.name for p in parameters}
+    if declared != listed:
+        raise ValueError(
+            "the parameter table and the declarations differ: declared but not in the table: "
+            f"{sorted(declared - listed)}, in the table but not declared: {sorted(listed - declared)}")
+
+
+def run_node(node_class, args=None, parameters=None):
+    """main() of every node: --help, init, spin, and a clean shutdown on Ctrl-C or SIGTERM.
+
+    parameters: the node's table of Parameter; `--help` prints it and exits 0 before
+    rclpy.init (no node starts), and at start-up the declared parameters must match it.
     A node that cannot start (bad robot file, bad parameter) logs the reason and exits 2.
     """
+    argv = sys.argv if args is None else list(args)
+    if wants_help(argv):
+        executable = os.path.basename(argv[0]) if argv else node_class.__name__
+        if parameters is None:
+            print(f"usage: {executable} [--ros-args ...]\n(no parameter table: this node does not "
+                  "list its parameters; see arm_kinematics/nodes/ros_common.py, Parameter)")
+        else:
+            print_node_help(node_class, parameters, executable)
+        raise SystemExit(0)
     import rclpy
     from rclpy.executors import ExternalShutdownException
 
@@ -115,6 +215,8 @@ def run_node(node_class, args=None):
     node = None
     try:
         node = node_class()
+        if parameters is not None:
+            check_declared(node, parameters)
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

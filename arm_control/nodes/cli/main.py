@@ -1,0 +1,89 @@
+"""arm-suite's entry point: the subcommand registry, --json output, and the exit codes."""
+import argparse
+import importlib
+import json
+import os
+import pkgutil
+import re
+import sys
+
+from arm_control.nodes import cli
+from arm_control.nodes.cli.common import USAGE, CliError
+
+DESCRIPTION = """\
+Command-line client of the arm_suite nodes (no ros2 CLI needed). Each command is a thin client
+of the suite's own ROS interfaces, on the DDS domain of ROS_DOMAIN_ID.
+
+  arm-suite fk --q 0 -0.5 0.3 0 0.4 0           # pose of the tool {T} in the base {B}
+  arm-suite ik --xyz 0.5 0.1 0.3 --rpy 0 3.1416 0 --all
+  arm-suite check config/robots/panda.yaml
+  arm-suite COMMAND --help                      # options and an example
+
+Exit codes: 0 ok, 1 the suite answered with an error, 2 bad arguments, 3 no answer (is the
+suite running on this ROS_DOMAIN_ID?), 130 interrupted."""
+
+
+def commands():
+    """name -> module of every command module in this package (see the package docstring)."""
+    found = {}
+    for info in pkgutil.iter_modules(cli.__path__):
+        if info.name in ("main", "common") or info.name.startswith("_"):
+            continue
+        module = importlib.import_module(f"{cli.__name__}.{info.name}")
+        if hasattr(module, "add_arguments") and hasattr(module, "run"):
+            found[info.name.replace("_", "-")] = module
+    return found
+
+
+# argparse takes "-3.9e-05" for an option (its negative-number pattern has no exponent); joint
+# values and torques are often printed that way, so every parser accepts them as numbers.
+NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|nan)$")
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(prog="arm-suite", description=DESCRIPTION,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser._negative_number_matcher = NEGATIVE_NUMBER
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name, module in sorted(commands().items()):
+        summary, _, details = (module.__doc__ or name).strip().partition("\n")
+        epilog = details.strip()
+        if getattr(module, "EXAMPLES", ""):
+            epilog += "\n\nexamples:\n" + module.EXAMPLES.rstrip()
+        p = sub.add_parser(name, help=summary, description=summary, epilog=epilog,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
+        p._negative_number_matcher = NEGATIVE_NUMBER
+        p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+        module.add_arguments(p)
+        p.set_defaults(module=module)
+    return parser
+
+
+def main(argv=None):
+    args = build_parser().parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        result = args.module.run(args)
+    except CliError as e:
+        return fail(args, str(e), e.exit_code)
+    except KeyboardInterrupt:
+        return fail(args, "interrupted", 130)
+    except Exception as e:   # never a traceback for a user; ARM_SUITE_DEBUG=1 shows it
+        if os.environ.get("ARM_SUITE_DEBUG"):
+            raise
+        return fail(args, f"unexpected {type(e).__name__}: {e} (ARM_SUITE_DEBUG=1 shows where)", 1)
+    if args.json:
+        print(json.dumps({"ok": True, **result.data}))
+    else:
+        print(result.text)
+    return 0
+
+
+def fail(args, message, code):
+    print(f"arm-suite {args.command}: error: {message}", file=sys.stderr)
+    if args.json:
+        print(json.dumps({"ok": False, "error": message, "exit_code": code}))
+    return code if code else USAGE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,71 @@
+"""robot_markers (node ``robot_markers``): the arm as a visualization_msgs/MarkerArray.
+
+On /joint_states (at most max_rate times a second) publishes /robot_markers in the base frame
+{B}: spheres at the link frame origins, cylinders between them and an x-y-z triad (red, green,
+blue) at the tool frame {T}, so RViz and Foxglove show the arm of any robot file without meshes.
+Geometry: arm_kinematics.markers (pure).
+"""
+import time
+
+from rclpy.node import Node
+from visualization_msgs.msg import Marker, MarkerArray
+
+from arm_kinematics.markers import arm_primitives
+from arm_kinematics.nodes.conversions import pose_from_transform
+from arm_kinematics.nodes.ros_common import (
+    RELIABLE,
+    ROBOT_PARAMETERS,
+    Parameter,
+    declare_parameters,
+    declare_robot,
+    run_node,
+    subscribe_joint_states,
+)
+
+PARAMETERS = ROBOT_PARAMETERS + (
+    Parameter("link_radius", 0.02, "Radius of the link cylinders", "m", 1e-4, 1.0),
+    Parameter("joint_radius", 0.035, "Radius of the spheres at the link frame origins", "m", 1e-4, 1.0),
+    Parameter("triad_length", 0.1, "Length of the tool triad's arrows", "m", 1e-4, 10.0),
+    Parameter("max_rate", 30.0, "Most MarkerArrays per second; 0 = one per /joint_states", "Hz",
+              0.0, 1000.0),
+)
+KINDS = {"sphere": Marker.SPHERE, "cylinder": Marker.CYLINDER, "arrow": Marker.ARROW}
+
+
+class RobotMarkers(Node):
+    def __init__(self):
+        super().__init__("robot_markers")
+        self.model = declare_robot(self)
+        self.p = declare_parameters(self, PARAMETERS)
+        self.min_period = 1.0 / self.p.max_rate if self.p.max_rate > 0 else 0.0
+        self.last = -float("inf")
+        self.pub = self.create_publisher(MarkerArray, "/robot_markers", RELIABLE)
+        subscribe_joint_states(self, self.model, self.on_joint_state)
+        self.get_logger().info(f"{self.model.name}: publishing /robot_markers")
+
+    def on_joint_state(self, msg, q, qd):
+        now = time.monotonic()
+        if now - self.last < self.min_period:
+            return
+        self.last = now
+        counts = {}
+        markers = MarkerArray()
+        for prim in arm_primitives(self.model, q, self.p.link_radius, self.p.joint_radius,
+                                   self.p.triad_length):
+            m = Marker(ns=prim.namespace, id=counts.setdefault(prim.namespace, 0),
+                       type=KINDS[prim.kind], action=Marker.ADD)
+            counts[prim.namespace] += 1
+            m.header.stamp, m.header.frame_id = msg.header.stamp, self.model.base_frame
+            m.pose = pose_from_transform(prim.B_P_T)
+            m.scale.x, m.scale.y, m.scale.z = (float(v) for v in prim.scale_xyz)
+            m.color.r, m.color.g, m.color.b, m.color.a = prim.rgba
+            markers.markers.append(m)
+        self.pub.publish(markers)
+
+
+def main(args=None):
+    run_node(RobotMarkers, args, PARAMETERS)
+
+
+if __name__ == "__main__":
+    main()
