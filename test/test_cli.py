@@ -6,6 +6,7 @@ import sys
 
 import numpy as np
 import pytest
+from robot_samples import ROBOTS
 
 from arm_dynamics import forward_dynamics, inverse_dynamics
 from arm_kinematics import RobotModel
@@ -120,6 +121,8 @@ def test_check_accepts_a_good_file_and_names_the_key_of_a_bad_one(tmp_path, robo
     assert "Traceback" not in result.stderr
     missing = run_cli(os.environ, "check", str(tmp_path / "nowhere.yaml"), "--json")
     assert missing.returncode == 1 and json.loads(missing.stdout)["ok"] is False
+    urdf = ok_json(run_cli(os.environ, "check", str(ROBOTS / "ur5.urdf"), "--json"))
+    assert urdf["dh_convention"] == "urdf" and urdf["joints"][0]["acceleration"] is None   # inf -> null
 
 
 def test_check_strict_is_passed_to_the_loader_or_refused_clearly(robot_path):

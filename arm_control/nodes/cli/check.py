@@ -5,7 +5,6 @@ whether the dynamics nodes can use it (every link's inertial data). A bad file e
 the loader's message, which names the file, the key and the problem.
 """
 import inspect
-import math
 
 from arm_control.nodes.cli.common import USAGE, CliError, Result
 
@@ -45,7 +44,7 @@ def run(args):
     for k, j in enumerate(model.joints):
         unit = "rad" if j.type == "revolute" else "m"
         joints.append({"name": j.name, "type": j.type, "unit": unit,
-                       "lower": _finite(model.lower[k]), "upper": _finite(model.upper[k]),
+                       "lower": float(model.lower[k]), "upper": float(model.upper[k]),
                        "velocity": float(model.velocity_limits[k]),
                        "acceleration": float(model.acceleration_limits[k]),
                        "effort": float(model.effort_limits[k]), "inertial": j.inertial is not None})
@@ -53,22 +52,15 @@ def run(args):
             "joints": joints, "base_frame": model.base_frame, "tool_frame": model.tool_frame,
             "frames": list(model.frame_names), "dynamics_ready": not no_inertial,
             "gravity": [float(g) for g in model.gravity_S]}
+    w = max(len(j["name"]) for j in joints) + 2
     lines = [f"{args.file}: valid — {model.name}, {model.n} joints, {model.dh_convention} "
              f"convention, base {model.base_frame} -> tool {model.tool_frame}",
-             f"  {'joint':<12}{'type':<10}{'lower':>9}{'upper':>9}{'vel':>8}{'acc':>8}{'effort':>9}"]
+             f"  {'joint':<{w}}{'type':<10}{'lower':>9}{'upper':>9}{'vel':>8}{'acc':>8}{'effort':>9}"]
     for j in joints:
-        lines.append(f"  {j['name']:<12}{j['type']:<10}{_text(j['lower']):>9}{_text(j['upper']):>9}"
+        lines.append(f"  {j['name']:<{w}}{j['type']:<10}{j['lower']:>9.4g}{j['upper']:>9.4g}"
                      f"{j['velocity']:>8.3g}{j['acceleration']:>8.3g}{j['effort']:>9.4g}")
     lines.append("  frames: " + ", ".join(model.frame_names))
     lines.append("  dynamics: ready (every link has inertial data)" if not no_inertial else
                  f"  dynamics: not available, no inertial data for {', '.join(no_inertial)}")
     return Result(data, "\n".join(lines))
 
-
-def _finite(value):
-    """JSON has no infinity: an unlimited (continuous) joint's limit is null."""
-    return float(value) if math.isfinite(value) else None
-
-
-def _text(value):
-    return "none" if value is None else f"{value:.4g}"

@@ -18,9 +18,9 @@ from arm_control.nodes.cli.common import (
 )
 
 EXAMPLES = """\
-  arm-suite ik --xyz 0.5 0.15 0.3 --rpy 0 3.1416 0 --all          # every PUMA 560 solution
+  arm-suite ik --xyz 0.5 0.15 0.3 --rpy 0 3.1416 0 --all   # every PUMA 560 solution within the limits
   arm-suite ik --xyz 0.4 0 0.4 --quat-xyzw 0 1 0 0 --solver numeric --solve-timeout 0.05
-  arm-suite ik --xyz 0.2 0 0.1 --rpy 0 0 0 --frame station --seed 0 0 0 0 0 0 --json"""
+  arm-suite ik --xyz 0.45 0.15 -0.2 --rpy 3.1416 0 0 --frame station --seed 0 -0.5 0.3 0 0.4 0 --json"""
 
 
 def add_arguments(parser):

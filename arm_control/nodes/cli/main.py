@@ -2,6 +2,7 @@
 import argparse
 import importlib
 import json
+import math
 import os
 import pkgutil
 import re
@@ -15,7 +16,7 @@ Command-line client of the arm_suite nodes (no ros2 CLI needed). Each command is
 of the suite's own ROS interfaces, on the DDS domain of ROS_DOMAIN_ID.
 
   arm-suite fk --q 0 -0.5 0.3 0 0.4 0           # pose of the tool {T} in the base {B}
-  arm-suite ik --xyz 0.5 0.1 0.3 --rpy 0 3.1416 0 --all
+  arm-suite ik --xyz 0.5 0.15 0.3 --rpy 0 3.1416 0 --all   # every solution within the limits
   arm-suite check config/robots/panda.yaml
   arm-suite COMMAND --help                      # options and an example
 
@@ -71,11 +72,22 @@ def main(argv=None):
         if os.environ.get("ARM_SUITE_DEBUG"):
             raise
         return fail(args, f"unexpected {type(e).__name__}: {e} (ARM_SUITE_DEBUG=1 shows where)", 1)
-    if args.json:
-        print(json.dumps({"ok": True, **result.data}))
-    else:
-        print(result.text)
+    try:
+        print(json.dumps(json_safe({"ok": True, **result.data})) if args.json else result.text, flush=True)
+    except BrokenPipeError:   # `arm-suite ... | head`: the reader left; not an error of ours
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     return 0
+
+
+def json_safe(value):
+    """JSON has no infinity or NaN (an unlimited joint, say): they become null."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value
 
 
 def fail(args, message, code):

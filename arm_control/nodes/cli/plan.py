@@ -23,7 +23,7 @@ METHODS = ("ruckig", "cubic", "quintic", "cubic_via", "cubic_via_continuous", "l
 EXAMPLES = """\
   arm-suite plan --from 0 0 0 0 0 0 --to 0.5 -0.3 0.2 0 0.4 0            # Ruckig, fastest
   arm-suite plan --to 0.5 -0.3 0.2 0 0.4 0 --to 0 0 0 0 0 0 --method lspb_via --duration 4
-  arm-suite plan --method cartesian_line --pose 0.45 0.15 0.3 0 1 0 0 --json --points"""
+  arm-suite plan --method cartesian_line --from 0 -0.5 0.3 0 0.4 0 --pose 0.45 0.15 -0.3 1 0 0 0 --json"""
 
 
 def add_arguments(parser):
