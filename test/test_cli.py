@@ -177,3 +177,16 @@ def test_every_command_has_help_with_an_example():
         assert result.returncode == 0, result.stderr
         assert "examples:" in result.stdout and f"arm-suite {name}" in result.stdout
         assert "--json" in result.stdout
+
+
+def test_ctrl_c_while_waiting_is_a_clean_exit_130(ros):
+    import signal
+    proc = subprocess.Popen([ARM_SUITE, "fk", "--timeout", "60"], env=ros.env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    # Its node on the graph = past start-up and waiting for /compute_fk.
+    ros.spin_until(lambda: f"arm_suite_cli_{proc.pid}" in ros.node.get_node_names(), 40.0,
+                   "the client's node")
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err

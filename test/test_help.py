@@ -36,7 +36,7 @@ def test_help_lists_usage_and_every_parameter_without_starting(executable, targe
     module = importlib.import_module(target.split(":")[0])
     for p in getattr(module, "PARAMETERS", ()):
         assert f"  {p.name} (default {p.default!r}" in out, f"{p.name} missing from --help"
-        assert p.description in out
+        assert " ".join(p.description.split()) in " ".join(out.split())   # wrapped to 96 columns
         if p.unit:
             assert f"unit {p.unit}" in out
         if p.minimum is not None:

@@ -5,6 +5,7 @@ Thin ROS glue only; the math stays in the pure packages.
 import math
 import os
 import sys
+import textwrap
 from dataclasses import dataclass
 from types import SimpleNamespace
 
@@ -80,7 +81,8 @@ class Parameter:
             facts.append("one of " + ", ".join(self.choices))
         if self.read_only:
             facts.append("read-only")
-        return f"  {self.name} ({'; '.join(facts)})\n      {self.description}"
+        body = textwrap.fill(self.description, 96, initial_indent=" " * 6, subsequent_indent=" " * 6)
+        return f"  {self.name} ({'; '.join(facts)})\n{body}"
 
 
 def declare(node, name, default, description, unit="", minimum=None, maximum=None, choices=None,

@@ -119,9 +119,11 @@ def call_service(srv_type, service, request, timeout, executable, resend_after=3
     """
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
 
     context = rclpy.Context()
-    rclpy.init(args=[], context=context)
+    # No rclpy signal handler: Ctrl-C stays Python's KeyboardInterrupt, which main() reports.
+    rclpy.init(args=[], context=context, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
         node = rclpy.create_node(f"arm_suite_cli_{os.getpid()}", context=context,
