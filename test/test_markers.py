@@ -57,7 +57,8 @@ def test_node_publishes_markers_at_the_fk_origins_of_the_joint_state(ros, robot_
         return bool(received)
 
     ros.spin_until(sent_and_received, 30.0, "a MarkerArray on /robot_markers")
-    markers = received[-1].markers
+    assert received[-1].markers[0].action == Marker.DELETEALL
+    markers = [m for m in received[-1].markers if m.action == Marker.ADD]
     spheres = [m for m in markers if m.type == Marker.SPHERE]
     assert all(m.header.frame_id == model.base_frame for m in markers)
     np.testing.assert_allclose([[m.pose.position.x, m.pose.position.y, m.pose.position.z] for m in spheres],

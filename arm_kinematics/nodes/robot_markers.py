@@ -49,7 +49,10 @@ class RobotMarkers(Node):
             return
         self.last = now
         counts = {}
-        markers = MarkerArray()
+        # DELETEALL first: a segment that vanishes (a prismatic joint at 0) leaves no stale cylinder.
+        clear = Marker(action=Marker.DELETEALL)
+        clear.header.stamp, clear.header.frame_id = msg.header.stamp, self.model.base_frame
+        markers = MarkerArray(markers=[clear])
         for prim in arm_primitives(self.model, q, self.p.link_radius, self.p.joint_radius,
                                    self.p.triad_length):
             m = Marker(ns=prim.namespace, id=counts.setdefault(prim.namespace, 0),
