@@ -86,6 +86,7 @@ class RobotModel:
                       self.link_axes, self.link_axis_points, *self.pre, *self.post):
             array.setflags(write=False)
         self._kernel = None
+        self._fast = None
 
     # ---- construction -------------------------------------------------------------------
     @classmethod
@@ -177,6 +178,14 @@ class RobotModel:
     def link_frames(self, q):
         """F12/F13. (n+1, 4, 4): ^0_i T for i = 0..n (frame 0 is the base {B}).
 
+        Runs the compiled path (:class:`arm_kinematics.pinocchio_model.PublicKinematics`);
+        :meth:`link_frames_dh_product` is the textbook product it is tested against.
+        """
+        return self.fast.link_frames(q)
+
+    def link_frames_dh_product(self, q):
+        """F12/F13 as in the textbook: the product of the link transforms, in numpy.
+
         Right-multiplying by Rz(q) only mixes columns 0 and 1, by Tz(q) only moves column 3.
         """
         q = self.check_configuration(q).tolist()          # Python floats: math.cos is 10× np.cos
@@ -218,16 +227,33 @@ class RobotModel:
     def fk(self, q, frame="tool", reference="base"):
         """F12/F59. 4×4 pose of a named frame in `reference` (default {B}): ^ref_frame T(q).
 
+        Runs the compiled path; :meth:`fk_dh_product` is the textbook formulation.
+
         >>> import pathlib
         >>> m = RobotModel.from_yaml(pathlib.Path(__file__).parents[1] / "config/robots/planar_3r.yaml")
         >>> bool(np.allclose(m.fk([0.0, 0.0, 0.0])[:3, 3], [1.1, 0.0, 0.0]))
         True
         """
-        frames = self.link_frames(q)
+        return (self._fast or self._build_fast()).fk(q, frame, reference)
+
+    def fk_dh_product(self, q, frame="tool", reference="base"):
+        """F12/F59 as in the textbook: :meth:`fk` from :meth:`link_frames_dh_product`."""
+        frames = self.link_frames_dh_product(q)
         T = self.frame_transform(frames, frame)
         if self.is_base_frame(reference):
             return T
         return inverse_transform(self.frame_transform(frames, reference)) @ T
+
+    # ---- the compiled paths -----------------------------------------------------------------
+    @property
+    def fast(self):
+        """The compiled single-configuration path (:class:`~arm_kinematics.pinocchio_model.PublicKinematics`)."""
+        return self._fast or self._build_fast()
+
+    def _build_fast(self):
+        from arm_kinematics.pinocchio_model import PublicKinematics
+        self._fast = PublicKinematics(self)
+        return self._fast
 
     # ---- batch forward kinematics and Jacobians -------------------------------------------
     @property
@@ -279,10 +305,18 @@ class RobotModel:
     def jacobian(self, q, frame="base", tip="tool"):
         """F22/F23. 6×n geometric Jacobian of `tip`'s origin, rows [v; ω], expressed in `frame`.
 
+        Runs the compiled path; :meth:`jacobian_from_axes` is the textbook formulation (and
+        ``velocities.jacobian_from_propagation`` the velocity-propagation one).
+        """
+        return (self._fast or self._build_fast()).jacobian(q, frame, tip)
+
+    def jacobian_from_axes(self, q, frame="base", tip="tool"):
+        """F22/F23 as in the textbook: the geometric Jacobian column by column from the joint axes.
+
         Revolute column [Ẑ_i × (P_tip − P_i); Ẑ_i], prismatic column [Ẑ_i; 0] (F22); joints
         beyond `tip` give zero columns; frame ≠ base: diag(^frame_B R, ^frame_B R) J (F23).
         """
-        frames = self.link_frames(q)
+        frames = self.link_frames_dh_product(q)
         k, _ = self._lookup(tip)
         Z, P = self.joint_axes(frames)
         p_tip = self.frame_transform(frames, tip)[:3, 3]

@@ -8,9 +8,12 @@ so ``data.oMf[model.getFrameId("link_3")]`` is ^0_3 T. Every joint is a z-joint 
 whichever convention the model came from (URDF axes are aligned by pre/post).
 """
 import math
+import threading
 
 import numpy as np
 import pinocchio as pin
+
+from arm_kinematics.transforms import inverse_transform
 
 
 def build_pinocchio_model(robot, with_armature=False):
@@ -169,3 +172,96 @@ class KinematicsBackend:
         if qd.shape != (self.n,) or not np.all(np.isfinite(qd)):
             raise ValueError(f"qd must be {self.n} finite joint rates, got {qd!r}")
         return self.tool_jacobian(q) @ qd
+
+
+class PublicKinematics:
+    """The compiled path behind ``RobotModel.fk``, ``.jacobian`` and ``.link_frames`` (F12, F22, F23).
+
+    Same contract as the textbook methods (``RobotModel.fk_dh_product``, ``link_frames_dh_product``,
+    ``jacobian_from_axes``), which stay as the readable reference the tests compare against.
+    Thread-safe: one ``pinocchio.Data`` per thread. Only the model's own frame names are
+    accepted (Pinocchio's extra "universe" is not a frame of ours). The common calls (tool in
+    {B}) are closures with their locals bound, because at ~1 µs per Pinocchio call a Python
+    attribute lookup or a numpy reduction is a visible share of the time.
+    """
+
+    def __init__(self, robot):
+        self.robot = robot
+        self.model = model = build_pinocchio_model(robot)
+        self._local = local = threading.local()
+        names = [f for f in robot.frame_names if f != "station"]
+        self.ids = ids = {f: model.getFrameId(f) for f in names}
+        link_ids = [ids[f"link_{i}"] for i in range(robot.n + 1)]
+        base_names = frozenset(f for f in names if robot.is_base_frame(f))
+        tool_id, shape, check = ids["tool"], (robot.n,), robot.check_configuration
+        forward, update = pin.forwardKinematics, pin.updateFramePlacement
+        frame_jacobian, lwa, local_frame = pin.computeFrameJacobian, pin.LOCAL_WORLD_ALIGNED, pin.LOCAL
+        isfinite, B_S_T = math.isfinite, robot.B_S_T
+
+        def data_of_thread():
+            try:
+                return local.data
+            except AttributeError:
+                local.data = model.createData()
+                return local.data
+
+        def checked(q):
+            try:
+                if q.shape == shape and isfinite(sum(q.tolist())):
+                    return q
+            except (AttributeError, TypeError):
+                pass
+            return check(q)
+
+        def frame_id(frame):
+            try:
+                return ids[frame]
+            except (KeyError, TypeError):
+                robot.frame_link(frame)          # raises UnknownFrameError naming the frames
+                raise
+
+        def placement(data, frame):
+            if frame == "station":
+                return B_S_T
+            return update(model, data, frame_id(frame)).homogeneous
+
+        def fk(q, frame="tool", reference="base"):
+            try:
+                data = local.data
+                if not (q.shape == shape and isfinite(sum(q.tolist()))):
+                    q = check(q)
+            except AttributeError:      # no Data for this thread yet, or q is not an ndarray
+                data = data_of_thread()
+                q = check(q)
+            forward(model, data, q)
+            if frame == "tool" and reference in base_names:
+                return update(model, data, tool_id).homogeneous
+            T = placement(data, frame)
+            if reference in base_names:
+                return T.copy()
+            return inverse_transform(placement(data, reference)) @ T
+
+        def link_frames(q):
+            data = data_of_thread()
+            forward(model, data, checked(q))
+            # one updateFramePlacement per link: indexing data.oMf costs ~5 µs per element
+            return np.array([update(model, data, i).homogeneous for i in link_ids])
+
+        def jacobian(q, frame="base", tip="tool"):
+            try:
+                data = local.data
+                if not (q.shape == shape and isfinite(sum(q.tolist()))):
+                    q = check(q)
+            except AttributeError:
+                data = data_of_thread()
+                q = check(q)
+            tip_id = tool_id if tip == "tool" else frame_id(tip)
+            if frame in base_names:
+                return frame_jacobian(model, data, q, tip_id, lwa)
+            if frame == tip:
+                return frame_jacobian(model, data, q, tip_id, local_frame)
+            J = frame_jacobian(model, data, q, tip_id, lwa)    # also runs forward kinematics
+            R = placement(data, frame)[:3, :3].T             # ^frame_B R
+            return np.vstack((R @ J[:3], R @ J[3:]))
+
+        self.fk, self.link_frames, self.jacobian = fk, link_frames, jacobian

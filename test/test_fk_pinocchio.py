@@ -9,6 +9,7 @@ LOCAL one the same in the frame's own axes. Tolerance 1e-12 (m, rad).
 """
 import glob
 import pathlib
+import threading
 
 import numpy as np
 import pinocchio as pin
@@ -16,6 +17,7 @@ import pytest
 from robot_samples import pinocchio_q, sample
 
 from arm_kinematics import RobotModel
+from arm_kinematics.model import UnknownFrameError
 from arm_kinematics.pinocchio_model import KinematicsBackend, build_pinocchio_model
 
 ROBOTS = pathlib.Path(__file__).resolve().parent.parent / "config" / "robots"
@@ -76,12 +78,13 @@ def check_against(model, pin_model, pairs, tip, rng):
     assert err < TOL, f"{model.name}: base-frame tool Jacobian differs by {err:.2e}"
     err = np.abs(model.jacobian_batch(Q, frame=tip, tip=tip) - J_local[:, :, cols]).max()
     assert err < TOL, f"{model.name}: tool-frame tool Jacobian differs by {err:.2e}"
-    # the textbook single-call path on a subset (it is ~50 µs per call)
+    # the public single-call path and the textbook one (~50 µs per call) on a subset
     for q, P, Jb, Jl in zip(Q[:300], poses[:300], J_base[:300], J_local[:300], strict=True):
-        for j, frame in enumerate(frame_names):
-            assert np.abs(model.fk(q, frame) - P[j]).max() < TOL
-        assert np.abs(model.jacobian(q, "base", tip) - Jb[:, cols]).max() < TOL
-        assert np.abs(model.jacobian(q, tip, tip) - Jl[:, cols]).max() < TOL
+        for fk, jacobian in ((model.fk, model.jacobian), (model.fk_dh_product, model.jacobian_from_axes)):
+            for j, frame in enumerate(frame_names):
+                assert np.abs(fk(q, frame) - P[j]).max() < TOL
+            assert np.abs(jacobian(q, "base", tip) - Jb[:, cols]).max() < TOL
+            assert np.abs(jacobian(q, tip, tip) - Jl[:, cols]).max() < TOL
     return Q
 
 
@@ -122,18 +125,78 @@ def test_backend_matches_the_model(path):
     backend = KinematicsBackend(model)
     rng = np.random.default_rng(14)
     for q in sample(model, rng, 300):
-        assert np.abs(backend.tool_pose(q) - model.fk(q)).max() < TOL
-        assert np.abs(backend.link_poses(q) - model.link_frames(q)).max() < TOL
-        assert np.abs(backend.tool_jacobian(q) - model.jacobian(q)).max() < TOL
-        assert np.abs(backend.jacobian(q, "tool") - model.jacobian(q, "tool")).max() < TOL
-        J12 = model.jacobian(q, "link_1", "link_2")
+        assert np.abs(backend.tool_pose(q) - model.fk_dh_product(q)).max() < TOL
+        assert np.abs(backend.link_poses(q) - model.link_frames_dh_product(q)).max() < TOL
+        assert np.abs(backend.tool_jacobian(q) - model.jacobian_from_axes(q)).max() < TOL
+        assert np.abs(backend.jacobian(q, "tool") - model.jacobian_from_axes(q, "tool")).max() < TOL
+        J12 = model.jacobian_from_axes(q, "link_1", "link_2")
         assert np.abs(backend.jacobian(q, "link_1", "link_2") - J12).max() < TOL
-        assert np.abs(backend.jacobian(q, "station") - model.jacobian(q, "station")).max() < TOL
+        assert np.abs(backend.jacobian(q, "station") - model.jacobian_from_axes(q, "station")).max() < TOL
         xyzq = backend.tool_pose_xyz_quat_xyzw(q)
-        assert np.allclose(xyzq[:3], model.fk(q)[:3, 3], atol=TOL)
-        assert np.allclose(matrix_from_xyzw(xyzq[3:]), model.fk(q)[:3, :3], atol=TOL)
+        assert np.allclose(xyzq[:3], model.fk_dh_product(q)[:3, 3], atol=TOL)
+        assert np.allclose(matrix_from_xyzw(xyzq[3:]), model.fk_dh_product(q)[:3, :3], atol=TOL)
         qd = rng.normal(size=model.n)
-        assert np.allclose(backend.tool_twist(q, qd), model.jacobian(q) @ qd, atol=TOL)
+        assert np.allclose(backend.tool_twist(q, qd), model.jacobian_from_axes(q) @ qd, atol=TOL)
+
+
+def _model_of(path):
+    return RobotModel.from_yaml(path) if path.endswith(".yaml") else RobotModel.from_urdf(path, None, "tool0")
+
+
+@pytest.mark.parametrize("path", YAML_FILES + ([str(URDF_FILE)] if URDF_FILE.exists() else []),
+                         ids=lambda p: pathlib.Path(p).name)
+def test_public_api_is_the_textbook_formulation(path):
+    """fk / jacobian / link_frames (compiled) against the DH product and the axis formula (F12, F22, F23)."""
+    model = _model_of(path)
+    frames = model.frame_names
+    for q in sample(model, np.random.default_rng(15), 40):
+        assert np.abs(model.link_frames(q) - model.link_frames_dh_product(q)).max() < TOL
+        for frame in frames:
+            for reference in ("base", "link_1", "station", "tool"):
+                err = np.abs(model.fk(q, frame, reference) - model.fk_dh_product(q, frame, reference)).max()
+                assert err < TOL, f"{model.name}: fk({frame!r}, {reference!r}) off by {err:.2e}"
+            if frame == "station":
+                continue
+            for expressed_in in ("base", frame, "link_2", "station"):
+                err = np.abs(model.jacobian(q, expressed_in, frame)
+                             - model.jacobian_from_axes(q, expressed_in, frame)).max()
+                assert err < TOL, f"{model.name}: jacobian({expressed_in!r}, {frame!r}) off by {err:.2e}"
+
+
+def test_public_api_rejects_what_the_textbook_rejects():
+    model = RobotModel.from_yaml(YAML_FILES[0])
+    for call in (model.fk, model.jacobian, model.link_frames):
+        with pytest.raises(ValueError, match="q must have"):
+            call(np.zeros(model.n + 1))
+        with pytest.raises(ValueError, match="not finite"):
+            call(np.full(model.n, np.nan))
+        assert np.array_equal(call([0.0] * model.n), call(np.zeros(model.n)))   # lists convert
+    for bad in ("universe", "nowhere", None):
+        with pytest.raises(UnknownFrameError, match="known frames"):
+            model.fk(np.zeros(model.n), bad)
+        with pytest.raises(UnknownFrameError, match="known frames"):
+            model.jacobian(np.zeros(model.n), "base", bad)
+    T = model.fk(np.zeros(model.n))
+    T[0, 0] = 99.0                                     # the caller owns what it gets
+    assert model.fk(np.zeros(model.n))[0, 0] != 99.0
+
+
+def test_public_api_from_several_threads():
+    model = RobotModel.from_yaml(YAML_FILES[0])
+    Q = sample(model, np.random.default_rng(16), 400)
+    expected = model.fk_batch(Q)
+    results = {}
+
+    def work(rows):
+        results[rows.start] = [model.fk(Q[i]) for i in rows]
+
+    threads = [threading.Thread(target=work, args=(range(k, k + 100),)) for k in range(0, 400, 100)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    got = np.array([T for k in sorted(results) for T in results[k]])
+    assert np.abs(got - expected).max() < TOL
 
 
 def test_backend_rejects_bad_configurations():
