@@ -247,7 +247,7 @@ class RobotModel:
     # ---- the compiled paths -----------------------------------------------------------------
     @property
     def fast(self):
-        """The compiled single-configuration path (:class:`~arm_kinematics.pinocchio_model.PublicKinematics`)."""
+        """The compiled single-configuration path (``pinocchio_model.PublicKinematics``)."""
         return self._fast or self._build_fast()
 
     def _build_fast(self):
