@@ -105,22 +105,50 @@ def test_same_random_seed_same_answer():
 def test_timeout_is_honoured_on_an_unreachable_goal():
     m = load("panda")
     T = np.eye(4)
-    T[:3, 3] = [2.0, 0.0, 0.5]                            # 2 m away: beyond the Panda's reach
+    # 0.95 m from the shoulder: inside the reach ball (0.986 m, a bound) but beyond the Panda's
+    # true reach (0.858 m), so only the search can find out, and it runs out of time
+    T[:3, 3] = [0.95, 0.0, 0.333]
     for timeout in (0.002, 0.02):
         r = solve_ik(m, T, timeout=timeout)
         assert not r.success and r.status == "TIMED_OUT" and r.q is None
         assert timeout <= r.solve_time < timeout + 0.05
         assert r.best_q is not None and m.within_limits(r.best_q)
         assert r.position_error == pytest.approx(reached(m, r.best_q, T)[0], abs=1e-9)
-        assert r.position_error > 1.0
+        assert r.position_error > 0.05
 
 
 def test_max_attempts_ends_the_search_without_a_timeout():
     m = load("ur5")
     T = np.eye(4)
-    T[:3, 3] = [3.0, 0.0, 0.0]
+    T[:3, 3] = [1.15, 0.0, 0.0]            # inside the reach ball (1.19 m), beyond the reach (1.04 m)
     r = solve_ik(m, T, timeout=10.0, max_attempts=3)
     assert r.status == "NO_IK_SOLUTION" and r.attempts == 3 and r.solve_time < 1.0
+
+
+@pytest.mark.parametrize("solver", ["auto", "numeric"])
+def test_a_goal_beyond_the_reach_bound_is_no_ik_solution_at_once(solver):
+    m = load("panda")
+    T = np.eye(4)
+    T[:3, 3] = [5.0, 0.0, 0.0]                            # 5 m from the Panda's base
+    r = solve_ik(m, T, solver=solver, timeout=1.0)
+    assert r.status == "NO_IK_SOLUTION" and not r.success and r.q is None and r.attempts == 0
+    assert "out of reach" in r.message and r.solve_time < 0.01      # no search ran
+    assert r.details["goal_distance"] > r.details["reach_radius"]
+
+
+def test_reach_bound_holds_every_reachable_position():
+    """The bound is conservative: no seeded FK sample of any frame of any robot lies outside it."""
+    from arm_kinematics.ik.reach import reach_ball
+    rng = np.random.default_rng(44)
+    for path in sorted(ROBOTS.glob("*.yaml")):
+        m = RobotModel.from_yaml(path)
+        Q = rng.uniform(np.maximum(m.lower, -7.0), np.minimum(m.upper, 7.0), (10_000, m.n))
+        for frame in ["tool", "wrist"] + [f"link_{i}" for i in range(1, m.n)]:
+            k, offset = m.frame_link(frame)
+            centre, radius = reach_ball(m, k, offset)
+            distance = np.linalg.norm(m.fk_batch(Q, frame)[:, :3, 3] - centre, axis=1)
+            assert distance.max() <= radius * (1 + 1e-12), f"{m.name} {frame}: {distance.max()} > {radius}"
+            assert distance.max() >= 0.5 * radius       # and not uselessly loose
 
 
 def test_all_solutions_are_distinct_and_nearest_first():

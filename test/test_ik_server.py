@@ -58,8 +58,12 @@ def test_error_codes(ros, ik):
     far[:3, 3] = [5.0, 0.0, 0.0]
     r = ros.call(client, goal_request(far))
     assert r.error_code.val == ErrorCode.NO_IK_SOLUTION, r.message
-    r = ros.call(client, goal_request(far, solver="numeric", timeout=Duration(sec=0, nanosec=2_000_000)))
-    assert r.error_code.val in (ErrorCode.TIMED_OUT, ErrorCode.NO_IK_SOLUTION), r.message
+    r = ros.call(client, goal_request(far, solver="numeric", timeout=Duration(sec=5, nanosec=0)))
+    assert r.error_code.val == ErrorCode.NO_IK_SOLUTION and "out of reach" in r.message, \
+        "a goal beyond the reach bound is refused at once, not searched for 5 s"
+    near = T.copy()
+    near[:3, 3] = [0.885, 0.0, 0.0]      # inside the PUMA's reach ball (0.889 m), beyond its reach (0.877 m)
+    r = ros.call(client, goal_request(near, solver="numeric", timeout=Duration(sec=0, nanosec=2_000_000)))
     assert r.error_code.val == ErrorCode.TIMED_OUT, "a numeric search that ran out of time says so"
     r = ros.call(client, goal_request(T, tip_frame="gripper_finger"))
     assert r.error_code.val == ErrorCode.INVALID_LINK_NAME and "gripper_finger" in r.message

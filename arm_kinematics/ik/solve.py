@@ -24,6 +24,7 @@ from arm_kinematics.ik.goals import check_transform, goal_in_base, pose_errors, 
 from arm_kinematics.ik.numeric import backend_for, solve_numeric
 from arm_kinematics.ik.pieper import pieper_solver
 from arm_kinematics.ik.planar import planar_3r_solver
+from arm_kinematics.ik.reach import beyond_reach, reach_ball
 from arm_kinematics.transforms import inverse_transform
 
 SOLVERS = ("auto", "analytic", "numeric")
@@ -84,6 +85,7 @@ class _ModelContext:
         self.mid_limits.setflags(write=False)          # shared default seed: never modified
         self.mid_limits_list = self.mid_limits.tolist()
         self.tips = {}
+        self.reach = {}     # tip → (centre, radius) of the ball it cannot leave
 
     def tip(self, model, tip):
         """(k, Pinocchio frame id, (^k_tip T)⁻¹ or None for I) of a tip; ValueError naming `tip`."""
@@ -92,6 +94,7 @@ class _ModelContext:
             k, k_tip_T = tip_attachment(model, tip)
             inverse = None if np.array_equal(k_tip_T, np.eye(4)) else inverse_transform(k_tip_T)
             entry = self.tips[tip] = (k, self.backend.frame_id(tip), inverse)
+            self.reach[tip] = reach_ball(model, k, k_tip_T)
         return entry
 
 
@@ -192,6 +195,15 @@ def solve_ik(model, T_goal, seed=None, all_solutions=False, solver="auto", timeo
         why = context.why_not_closed_form if closed_form is None else f"tip {tip!r} is not on the last link"
         raise ValueError(f"solver: 'analytic' is not available for {model.name}: {why}")
     tolerances = (position_tolerance, orientation_tolerance)
+    centre, radius = context.reach[tip]
+    distance = beyond_reach(centre, radius, B_G_T[:3, 3], position_tolerance)
+    if distance is not None:
+        name = context.closed_form_name if closed_form is not None and solver != "numeric" else "numeric"
+        return IKResult(False, NO_IK_SOLUTION, None, [], math.inf, math.inf, name,
+                        time.perf_counter() - start,
+                        f"the goal is out of reach: {distance:.4g} m from the base of joint 1, "
+                        f"the arm reaches at most {radius:.4g} m",
+                        details={"reach_radius": radius, "goal_distance": distance})
     if closed_form is not None and k == model.n and solver != "numeric":
         B_N_T = B_G_T if tip_k_T is None else B_G_T @ tip_k_T        # F14: the goal for {N}
         result = _closed_form(context, frame_id, B_G_T, B_N_T, seed, all_solutions, tolerances, seed_list)
