@@ -58,13 +58,13 @@ def joint_difference(model, A, B):
     return np.where(model.is_revolute, np.angle(np.exp(1j * D)), D)
 
 
-def check_all_solutions(model, Q, reference_fk, pose_tolerance=1e-9, same_tolerance=1e-6):
+def check_all_solutions(model, Q, reference_fk, pose_tolerance=1e-9, same_tolerance=1e-6, solver="pieper"):
     """For every q in Q: q is among the returned solutions and every solution reaches fk(q)."""
     goals = model.fk_batch(Q)
     solutions, owners, missing = [], [], []
     for k, q in enumerate(Q):
         r = solve_ik(model, goals[k], seed=q * 0.0 + 0.5 * (model.lower + model.upper), all_solutions=True)
-        assert r.success and r.solver_used == "pieper", (k, r.status, r.message)
+        assert r.success and r.solver_used == solver, (k, r.status, r.message)
         S = np.array(r.solutions)
         if np.min(np.max(np.abs(joint_difference(model, S, q)), axis=1)) > same_tolerance:
             missing.append(k)
@@ -174,13 +174,15 @@ def axes_meet_in_one_point(model, q):
                for z, p in zip(Z[3:], P[3:], strict=True))
 
 
-@pytest.mark.parametrize("name, has_closed_form", [("puma560", True), ("stanford", True), ("ur5", False),
-                                                   ("panda", False)])
-def test_closed_form_is_detected_from_the_geometry(name, has_closed_form):
+@pytest.mark.parametrize("name, closed_form", [("puma560", "pieper"), ("stanford", "pieper"),
+                                               ("ur5", "parallel_axes"), ("panda", None)])
+def test_closed_form_is_detected_from_the_geometry(name, closed_form):
     m = load(name)
     solver, kind, why = analytic_solver(m)
+    has_closed_form = closed_form is not None
     assert (solver is not None) == has_closed_form, why
-    if m.n == 6:
+    assert kind == closed_form or not has_closed_form
+    if m.n == 6 and closed_form != "parallel_axes":
         rng = np.random.default_rng(6)
         gaps = [axes_meet_in_one_point(m, q) for q in rng.uniform(m.lower, m.upper, (5, 6))]
         assert (max(gaps) < 1e-12) == has_closed_form

@@ -34,7 +34,7 @@ def test_random_goals_are_solved_within_tolerance_and_limits(name):
     seed = 0.5 * (m.lower + m.upper)
     for q in Q:
         T = m.fk(q)
-        r = solve_ik(m, T, seed=seed, timeout=0.5)
+        r = solve_ik(m, T, seed=seed, timeout=0.5, solver="numeric")   # the UR5 has a closed form too
         assert r.success and r.status == "SUCCESS" and r.solver_used == "numeric", r.message
         assert m.within_limits(r.q)
         dp, dR = reached(m, r.q, T)
@@ -72,7 +72,7 @@ def test_tolerances_are_honoured():
     q = np.array([0.5, -1.2, 1.0, -0.8, 1.1, 0.3])
     T = m.fk(q)
     for tolerance in (1e-3, 1e-11):
-        r = solve_ik(m, T, seed=q + 0.2, timeout=0.5, position_tolerance=tolerance,
+        r = solve_ik(m, T, seed=q + 0.2, timeout=0.5, solver="numeric", position_tolerance=tolerance,
                      orientation_tolerance=tolerance)
         assert r.success and r.position_error <= tolerance and r.orientation_error <= tolerance
         dp, _ = reached(m, r.q, T)
@@ -83,7 +83,7 @@ def test_a_joint_spanning_a_full_turn_goes_round_its_limit():
     m = load("ur5")                                       # shoulder_pan_joint: [−2π, 2π]
     seed = np.array([6.1, -1.2, 1.0, -0.8, 1.1, 0.3])
     goal = seed + np.array([0.4, 0.05, -0.05, 0.05, 0.05, 0.05])    # q1 = 6.5 > 2π: ≡ 6.5 − 2π
-    r = solve_ik(m, m.fk(goal), seed=seed, max_attempts=1, timeout=1.0)
+    r = solve_ik(m, m.fk(goal), seed=seed, max_attempts=1, timeout=1.0, solver="numeric")
     assert r.success and r.attempts == 1                  # the first descent, no restart
     assert r.q[0] == pytest.approx(6.5 - 2.0 * np.pi, abs=1e-4)
 
@@ -121,7 +121,7 @@ def test_max_attempts_ends_the_search_without_a_timeout():
     m = load("ur5")
     T = np.eye(4)
     T[:3, 3] = [1.15, 0.0, 0.0]            # inside the reach ball (1.19 m), beyond the reach (1.04 m)
-    r = solve_ik(m, T, timeout=10.0, max_attempts=3)
+    r = solve_ik(m, T, timeout=10.0, max_attempts=3, solver="numeric")
     assert r.status == "NO_IK_SOLUTION" and r.attempts == 3 and r.solve_time < 1.0
 
 
@@ -155,7 +155,8 @@ def test_all_solutions_are_distinct_and_nearest_first():
     m = load("ur5")
     q = np.array([0.3, -1.0, 1.2, -0.5, 0.9, 0.2])
     seed = q + 0.1
-    r = solve_ik(m, m.fk(q), seed=seed, all_solutions=True, timeout=2.0, max_attempts=60)
+    r = solve_ik(m, m.fk(q), seed=seed, all_solutions=True, timeout=2.0, max_attempts=60,
+                 solver="numeric")
     assert r.success and len(r.solutions) >= 2
     distances = [np.linalg.norm(s - seed) for s in r.solutions]
     assert distances == sorted(distances)
@@ -182,7 +183,8 @@ def test_goal_in_the_station_for_the_tool_numerically():
     m = RobotModel.from_urdf(ROBOTS / "ur5.urdf", None, "tool0")   # a URDF chain
     q = np.array([0.4, -1.3, 1.1, -1.0, -1.2, 0.7])
     B_G_T = m.fk(q, "tool0")
-    r = solve_ik(m, m.S_B_T @ B_G_T, goal_frame="station", tip="tool0", seed=q + 0.05, timeout=0.5)
+    r = solve_ik(m, m.S_B_T @ B_G_T, goal_frame="station", tip="tool0", seed=q + 0.05, timeout=0.5,
+                 solver="numeric")
     assert r.success and r.solver_used == "numeric"
     assert reached(m, r.q, B_G_T, "tool0")[0] <= 1e-5
 

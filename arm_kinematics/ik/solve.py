@@ -1,13 +1,16 @@
 """solve_ik: one entry point for inverse kinematics (F14), closed form where the arm allows.
 
 ``solver="auto"`` uses a closed form when the model has one — Pieper's (F15, F16) for six
-joints with a spherical wrist, the planar 3R solution for three parallel axes — and the
-numeric Levenberg–Marquardt solver otherwise. Closed-form candidates are moved into the joint
-limits by ±2π where possible (others are dropped), checked by FK (Pinocchio, the independent
-chain of :mod:`arm_kinematics.pinocchio_model`) against both tolerances, and ranked by
-distance to the seed (Euclidean in joint space, 1 rad counted as 1 m; see
+joints with a spherical wrist, subproblem decomposition (:mod:`arm_kinematics.ik.parallel`)
+for six revolute joints with axes 2-3-4 or 3-4-5 parallel (the UR family), the planar 3R
+solution for three parallel axes — and the numeric Levenberg–Marquardt solver otherwise.
+Closed-form candidates are moved into the joint limits by ±2π where possible (others are
+dropped), checked by FK (Pinocchio, the independent chain of
+:mod:`arm_kinematics.pinocchio_model`) against both tolerances, and ranked by distance to the
+seed (Euclidean in joint space, 1 rad counted as 1 m; see
 :func:`arm_kinematics.ik.chain.seed_distance`). "No solution" is a status, never an exception;
-malformed input raises ValueError naming the argument.
+malformed input raises ValueError naming the argument. A goal outside the model's reach ball
+(:mod:`arm_kinematics.ik.reach`) is NO_IK_SOLUTION before any solver runs.
 """
 import math
 import threading
@@ -22,6 +25,7 @@ import numpy as np
 from arm_kinematics.ik.chain import JointLimits, seed_distance, unique_rows
 from arm_kinematics.ik.goals import check_transform, goal_in_base, pose_errors, tip_attachment
 from arm_kinematics.ik.numeric import backend_for, solve_numeric
+from arm_kinematics.ik.parallel import parallel_axes_solver
 from arm_kinematics.ik.pieper import pieper_solver
 from arm_kinematics.ik.planar import planar_3r_solver
 from arm_kinematics.ik.reach import beyond_reach, reach_ball
@@ -48,7 +52,7 @@ class IKResult:
     solutions: every solution found, nearest the seed first (just [q] unless all_solutions).
     position_error (m), orientation_error (rad): of q; on failure of best_q, inf if none.
     best_q: on failure, the configuration that came closest (numeric only), else None.
-    solver_used: "pieper", "planar_3r" or "numeric". solve_time: s (steady clock).
+    solver_used: "pieper", "parallel_axes", "planar_3r" or "numeric". solve_time: s (steady clock).
     """
     success: bool
     status: str
@@ -75,6 +79,12 @@ class _ModelContext:
         else:
             self.closed_form, why_not = pieper_solver(model)
             self.closed_form_name = "pieper"
+            if self.closed_form is None:
+                self.closed_form, why_not_parallel = parallel_axes_solver(model)
+                if self.closed_form is not None:
+                    self.closed_form_name, why_not = "parallel_axes", None
+                else:
+                    why_not = f"{why_not}; {why_not_parallel}"
         self.why_not_closed_form = why_not
         self.backend = backend_for(model)
         self.limits = JointLimits(model.lower, model.upper, model.is_revolute)
