@@ -6,6 +6,7 @@ import pytest
 from arm_interfaces.msg import ErrorCode
 from arm_interfaces.srv import PlanTrajectory
 from geometry_msgs.msg import PoseStamped
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectoryPoint
 
@@ -116,3 +117,28 @@ def test_cartesian_line_and_an_unreachable_goal(ros, planner):
     request.pose_waypoints = [PoseStamped(pose=pose_from_transform(far))]
     r = ros.call(client, request, timeout=60.0)
     assert r.error_code.val == ErrorCode.NO_IK_SOLUTION, r.message
+
+
+def test_fast_points_equal_the_constructor_built_messages():
+    """joint_trajectory_points skips the message constructors: it must build the same messages."""
+    from builtin_interfaces.msg import Duration
+    from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+    from arm_control.nodes.trajectory_server import joint_trajectory_points
+    rng = np.random.default_rng(3)
+    times = np.array([0.0, 0.01, 0.9999999999, 1.5, 12.25])
+    P, V, A = (rng.normal(size=(5, 6)) for _ in range(3))
+    fast = joint_trajectory_points(times, P, V, A)
+    for k, point in enumerate(fast):
+        sec = int(np.floor(times[k]))
+        nanosec = min(int(round((times[k] - sec) * 1e9)), 999_999_999)
+        expected = JointTrajectoryPoint(positions=P[k].tolist(), velocities=V[k].tolist(),
+                                        accelerations=A[k].tolist(),
+                                        time_from_start=Duration(sec=sec, nanosec=nanosec))
+        assert point == expected and repr(point) == repr(expected)
+    message = JointTrajectory(points=fast)
+    assert serialize_message(message) == serialize_message(JointTrajectory(points=[
+        JointTrajectoryPoint(positions=p.positions.tolist(), velocities=p.velocities.tolist(),
+                             accelerations=p.accelerations.tolist(), time_from_start=p.time_from_start)
+        for p in fast]))
+    assert joint_trajectory_points(np.zeros(0), np.zeros((0, 6)), np.zeros((0, 6)), np.zeros((0, 6))) == []

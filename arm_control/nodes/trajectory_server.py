@@ -5,6 +5,7 @@ ruckig); duration 0 = fastest within the scaled limits. The answer is a
 trajectory_msgs/JointTrajectory with positions, velocities and accelerations at every sample and
 header.stamp = 0 ("start now"), or an ErrorCode whose message names the field, joint or waypoint.
 """
+import array
 import time
 
 import numpy as np
@@ -32,11 +33,6 @@ class RequestError(ValueError):
     def __init__(self, code, message):
         super().__init__(message)
         self.code = code
-
-
-def duration_message(seconds):
-    sec = int(np.floor(seconds))
-    return Duration(sec=sec, nanosec=min(int(round((seconds - sec) * 1e9)), 999_999_999))
 
 
 class TrajectoryPlanner(Node):
@@ -147,12 +143,56 @@ class TrajectoryPlanner(Node):
     def trajectory_message(self, samples):
         trajectory = JointTrajectory()
         trajectory.joint_names = list(self.model.joint_names)   # header.stamp 0 = start now
-        trajectory.points = [
-            JointTrajectoryPoint(positions=p.tolist(), velocities=v.tolist(), accelerations=a.tolist(),
-                                 time_from_start=duration_message(t))
-            for t, p, v, a in zip(samples.times, samples.positions, samples.velocities,
-                                  samples.accelerations, strict=True)]
+        trajectory.points = joint_trajectory_points(samples.times, samples.positions,
+                                                    samples.velocities, samples.accelerations)
         return trajectory
+
+
+_POINT_SLOTS = {"_positions", "_velocities", "_accelerations", "_effort", "_time_from_start", "_check_fields"}
+_FAST_POINTS = (set(JointTrajectoryPoint.__slots__) == _POINT_SLOTS
+                and set(Duration.__slots__) == {"_sec", "_nanosec", "_check_fields"})
+
+
+def joint_trajectory_points(times, positions, velocities, accelerations):
+    """[JointTrajectoryPoint] of sampled (N,) times and (N, n) arrays, built fast.
+
+    Measured (300 points): the message constructors' keyword checks and per-element list
+    conversions cost more than planning. Each array is copied once into an ``array('d')`` (the
+    type the messages hold, which rclpy serialises as one block) and sliced per point; when the
+    generated classes have the slots this was written for, points are filled without their
+    constructors (the values are the ones the setters would store; test_trajectory_server checks
+    the result equals the constructor-built message), otherwise through the public setters.
+    """
+    times = np.asarray(times, dtype=float)
+    sec = np.floor(times)
+    nanosec = np.minimum(np.round((times - sec) * 1e9), 999_999_999).astype(np.int64).tolist()
+    sec = sec.astype(np.int64).tolist()
+    n = positions.shape[1] if positions.ndim == 2 else 0
+    blocks = []
+    for values in (positions, velocities, accelerations):
+        block = array.array("d")
+        block.frombytes(np.ascontiguousarray(values, dtype=float).tobytes())
+        blocks.append(block)
+    P, V, A = blocks
+    points = []
+    if _FAST_POINTS:
+        new_point, new_duration = JointTrajectoryPoint.__new__, Duration.__new__
+        check = JointTrajectoryPoint()._check_fields          # the same flag the constructor sets
+        for k in range(len(sec)):
+            point = new_point(JointTrajectoryPoint)
+            lo, hi = k * n, k * n + n
+            point._positions, point._velocities, point._accelerations = P[lo:hi], V[lo:hi], A[lo:hi]
+            point._effort = array.array("d")
+            duration = new_duration(Duration)
+            duration._sec, duration._nanosec, duration._check_fields = sec[k], nanosec[k], check
+            point._time_from_start, point._check_fields = duration, check
+            points.append(point)
+        return points
+    for k in range(len(sec)):
+        lo, hi = k * n, k * n + n
+        points.append(JointTrajectoryPoint(positions=P[lo:hi], velocities=V[lo:hi], accelerations=A[lo:hi],
+                                           time_from_start=Duration(sec=sec[k], nanosec=nanosec[k])))
+    return points
 
 
 def main(args=None):
