@@ -12,6 +12,8 @@ import time
 
 import numpy as np
 
+from bench.marks import mark
+
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "test"))
 
 CALLS = int(os.environ.get("ARM_BENCH_CALLS", "300"))
@@ -23,15 +25,58 @@ def percentiles(samples_s):
 
 
 def time_calls(graph, client, make_request, check):
+    """Round trips of CALLS sequential calls: call_async, then spin this client until the answer.
+
+    The harness's graph.call (re-sends, process checks) makes the first call; the timed ones
+    spin the executor directly, as a lean client would.
+    """
     graph.call(client, make_request(0))          # discovery and first-call caches
     round_trips, inside = [], []
+    spin_once = graph.executor.spin_once
     for k in range(CALLS):
         request = make_request(k)
         start = time.perf_counter()
-        response = graph.call(client, request)
+        future = client.call_async(request)
+        deadline = start + 10.0
+        while not future.done() and time.perf_counter() < deadline:
+            spin_once(timeout_sec=0.05)
         round_trips.append(time.perf_counter() - start)
-        inside.append(check(response))
+        if not future.done():
+            raise RuntimeError(f"{client.srv_name}: no answer within 10 s")
+        inside.append(check(future.result()))
     return round_trips, inside
+
+
+def plan_profile(responses, response_type):
+    """Where a /plan_trajectory round trip goes besides planning, in this process on the same answers:
+    building the points (server), CDR serialisation (server) and deserialisation (the client)."""
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    from arm_control.nodes.trajectory_server import joint_trajectory_points
+    build, pack, unpack, points = [], [], [], []
+    for response in responses:
+        pts = response.trajectory.points
+        times = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec for p in pts])
+        P, V, A = (np.array([getattr(p, f) for p in pts])
+                   for f in ("positions", "velocities", "accelerations"))
+        start = time.perf_counter()
+        joint_trajectory_points(times, P, V, A)
+        build.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        data = serialize_message(response)
+        pack.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        deserialize_message(data, response_type)
+        unpack.append(time.perf_counter() - start)
+        points.append(len(pts))
+    return (f"plan_trajectory_profile: {np.mean(points):.0f} points; build points "
+            f"{np.mean(build) * 1e3:.2f} ms, serialise {np.mean(pack) * 1e3:.2f} ms (server), "
+            f"deserialise {np.mean(unpack) * 1e3:.2f} ms (client), in this process on the same answers")
+
+
+def ratio_line(name, round_trips, server_s, target):
+    ratio = np.percentile(round_trips, 50) / np.mean(server_s)
+    return f"{name}_round_trip_over_server: {ratio:.2f} x (p50 / server mean)  {mark(ratio, target, 'x')}"
 
 
 def run():
@@ -67,7 +112,8 @@ def run():
                 return r
             rt, inside = time_calls(graph, graph.node.create_client(ComputeIK, "/compute_ik"), ik_request,
                                     lambda r: ok(r, "solve_time"))
-            print(f"compute_ik_round_trip: {percentiles(rt)} (server solve {np.mean(inside) * 1e6:.0f} us)")
+            print(f"compute_ik_round_trip: {percentiles(rt)} (server solve {np.mean(inside) * 1e6:.0f} us)  "
+                  f"{mark(np.percentile(rt, 50) * 1e3, 1.0, 'ms p50')}")
 
             def dyn_request(k):
                 return ComputeDynamics.Request(position=Q[k].tolist(), velocity=Q[k].tolist(),
@@ -80,10 +126,17 @@ def run():
                 r = PlanTrajectory.Request(joint_waypoints=[JointTrajectoryPoint(positions=Q[k].tolist())])
                 r.start_state = JointState(name=model.joint_names, position=Q[k - 1].tolist())
                 return r
+            answers = []
+
+            def planned(response):
+                answers.append(response)
+                return ok(response, "planning_time")
             rt, inside = time_calls(graph, graph.node.create_client(PlanTrajectory, "/plan_trajectory"),
-                                    plan_request, lambda r: ok(r, "planning_time"))
+                                    plan_request, planned)
             print(f"plan_trajectory_round_trip: {percentiles(rt)} (server {np.mean(inside) * 1e3:.2f} ms, "
                   "ruckig, 1 waypoint, 0.01 s samples)")
+            print(ratio_line("plan_trajectory", rt, inside, 2.0))
+            print(plan_profile(answers[-50:], PlanTrajectory.Response))
 
             def fk_request(k):
                 state = JointState(name=model.joint_names, position=Q[k].tolist())
