@@ -95,37 +95,46 @@ class ParallelAxesSolver:
 
     Build with :func:`parallel_axes_solver`; :meth:`solve` takes ^B_N T and returns lists of
     joint values (not yet wrapped into the limits nor FK-checked: the caller does both).
+    Everything is stored in the "h frame", {B} turned so that h = ẑ: joint angles do not depend
+    on the coordinates, and there a rotation about h is a plane rotation of (x, y) and the
+    subproblems about h are two-dimensional.
     """
 
     def __init__(self, h, p, M, reversed_chain):
         self.reversed = reversed_chain
-        self.h_list = [tuple(map(float, v)) for v in h]
-        P = [tuple(map(float, v)) for v in p]
-        self.M = np.array(M, dtype=float)
+        h2 = np.asarray(h[1], float)
+        x = np.cross(h2, [1.0, 0.0, 0.0])
+        if x @ x < 1e-6:
+            x = np.cross(h2, [0.0, 1.0, 0.0])
+        x /= np.linalg.norm(x)
+        C = np.array([x, np.cross(h2, x), h2])          # rows: the h frame's axes in {B}
+        M = np.asarray(M, float)
+        self.C, self.RM_C = C, M[:3, :3].T @ C.T         # R_06' = C R_goal R_Mᵀ Cᵀ
+        to_h = [tuple((C @ np.asarray(v, float)).tolist()) for v in h]
+        P = [tuple((C @ np.asarray(v, float)).tolist()) for v in p]
+        p_N = tuple((C @ M[:3, 3]).tolist())
+        self.h_list = to_h
         self.p1, self.p12, self.p23 = P[0], _sub(P[1], P[0]), _sub(P[2], P[1])
         self.p34, self.p45, self.p56 = _sub(P[3], P[2]), _sub(P[4], P[3]), _sub(P[5], P[4])
-        self.p6N = _sub(tuple(self.M[:3, 3]), P[5])
-        self.RM = self.M[:3, :3]
-        h1, h2, h3, h4, h5, h6 = self.h_list
-        self.h = h2
-        self.sigma3, self.sigma4 = math.copysign(1.0, _dot(h3, h2)), math.copysign(1.0, _dot(h4, h2))
-        self.e1 = _harmonic_of_vector(h1, h2)               # vᵀ R_1 h = v·(e_a c1 + e_b s1 + e_c)
-        a5, b5, c5 = _harmonic(h5, h2, self.p56)            # hᵀ R_5 p_56
-        a5r, b5r, c5r = _harmonic(h5, h2, h6)               # hᵀ R_5 h_6
-        self.d_position = _dot(h2, self.p12) + _dot(h2, self.p23) + _dot(h2, self.p34) + _dot(h2, self.p45)
+        self.p6N = _sub(p_N, P[5])
+        h1, z, h3, h4, h5, h6 = to_h
+        self.h = z
+        self.sigma3, self.sigma4 = math.copysign(1.0, h3[2]), math.copysign(1.0, h4[2])
+        self.e1 = _harmonic_of_vector(h1, z)                # vᵀ R_1 h = v·(e_a c1 + e_b s1 + e_c)
+        a5, b5, c5 = _harmonic(h5, z, self.p56)             # hᵀ R_5 p_56
+        a5r, b5r, c5r = _harmonic(h5, z, h6)                # hᵀ R_5 h_6
+        self.d_position = self.p12[2] + self.p23[2] + self.p34[2] + self.p45[2]
         self.c5 = (c5, c5r)
         B = np.array([[-a5, -b5], [-a5r, -b5r]])
-        U, sigma, Vt = np.linalg.svd(B)
+        U, sigma, _ = np.linalg.svd(B)
         self.rank = 2 if sigma[1] > RANK_TOLERANCE * sigma[0] else (1 if sigma[0] > RANK_TOLERANCE else 0)
         self.B = B
         self.u_null, self.u_other = tuple(U[:, 1]), tuple(U[:, 0])
         self.B_other = tuple(U[:, 0] @ B)                    # uᵀ B for the row that keeps x_5
         self.B_inverse = np.linalg.inv(B) if self.rank == 2 else None
-        x = _cross(h2, (1.0, 0.0, 0.0))
-        if _dot(x, x) < 1e-6:
-            x = _cross(h2, (0.0, 1.0, 0.0))
-        norm = math.sqrt(_dot(x, x))
-        self.x_perp = (x[0] / norm, x[1] / norm, x[2] / norm)  # a direction ⟂ h, for q_2 + q_3 + q_4
+        # subproblem 3 in the plane: 2 a·rot(φ) b = |d|² − |a|² − |b|², a = p_23, b = p_34 (x, y)
+        (ax, ay, _), (bx, by, _) = self.p23, self.p34
+        self.sp3 = (ax * bx + ay * by, ay * bx - ax * by, 0.5 * (ax * ax + ay * ay + bx * bx + by * by))
         self.case = "parallel axes 3-4-5 (reversed)" if reversed_chain else "parallel axes 2-3-4"
 
     # ---- q_1, q_5 ---------------------------------------------------------------------------
@@ -177,53 +186,52 @@ class ParallelAxesSolver:
             Rg, pg = T[:3, :3].T, -(T[:3, :3].T @ T[:3, 3])
         else:
             Rg, pg = T[:3, :3], T[:3, 3]
-        R06 = (Rg @ self.RM.T).tolist()                       # R_1 … R_6
-        p = tuple(pg.tolist())
-        h1, h, h3, h4, h5, h6 = self.h_list
+        C = self.C
+        R06 = (C @ Rg @ self.RM_C).tolist()                   # R_1 … R_6 in the h frame
+        p = (C @ pg).tolist()
+        h1, _, _, _, h5, h6 = self.h_list
         r6 = _matvec(R06, self.p6N)
         p16 = (p[0] - self.p1[0] - r6[0], p[1] - self.p1[1] - r6[1], p[2] - self.p1[2] - r6[2])
-        out = []
+        p12, p45, p56 = self.p12, self.p45, self.p56
+        out, first = [], {}
         for q1, q5 in self._q1_q5(p16, _matvec(R06, h6)):
-            c1, s1, c5, s5 = math.cos(q1), math.sin(q1), math.cos(q5), math.sin(q5)
-            R1h = _rotate(h1, c1, s1, h)
-            q6 = _sp1(h6, _tmatvec(R06, R1h), _rotate(h5, c5, -s5, h), seed[5])
+            shared = first.get(q1)
+            if shared is None:                 # what depends on q_1 only (two q_5 share a q_1)
+                c1, s1 = math.cos(q1), math.sin(q1)
+                shared = first[q1] = (c1, s1, _tmatvec(R06, _rotate(h1, c1, s1, (0.0, 0.0, 1.0))),
+                                      _rotate(h1, c1, -s1, p16))
+            c1, s1, R06t_R1h, local = shared
+            c5, s5 = math.cos(q5), math.sin(q5)
+            q6 = _sp1(h6, R06t_R1h, _rotate(h5, c5, -s5, (0.0, 0.0, 1.0)), seed[5])
             c6, s6 = math.cos(q6), math.sin(q6)
-            # R_234 x = R_1ᵀ R_06 R_6ᵀ R_5ᵀ x for x ⟂ h: its angle about h is q_2 + σ3 q_3 + σ4 q_4
-            y = _rotate(h5, c5, -s5, self.x_perp)
-            y = _matvec(R06, _rotate(h6, c6, -s6, y))
-            y = _rotate(h1, c1, -s1, y)
-            phi234 = math.atan2(_dot(h, _cross(self.x_perp, y)), _dot(self.x_perp, y))
+            # R_234 = R_1ᵀ R_06 R_6ᵀ R_5ᵀ turns about z by q_2 + σ3 q_3 + σ4 q_4: its first column
+            y = _rotate(h6, c6, -s6, _rotate(h5, c5, -s5, (1.0, 0.0, 0.0)))
+            y = _rotate(h1, c1, -s1, _matvec(R06, y))
+            phi234 = math.atan2(y[1], y[0])
             c234, s234 = math.cos(phi234), math.sin(phi234)
-            tail = _rotate(h, c234, s234, _sub(self.p45, (0.0, 0.0, 0.0)))
-            tail56 = _rotate(h, c234, s234, _rotate(h5, c5, s5, self.p56))
-            local = _rotate(h1, c1, -s1, p16)
-            delta = (local[0] - self.p12[0] - tail[0] - tail56[0],
-                     local[1] - self.p12[1] - tail[1] - tail56[1],
-                     local[2] - self.p12[2] - tail[2] - tail56[2])
-            for q2, q3 in self._planar(delta, seed):
+            t = _rotate(h5, c5, s5, p56)
+            tx, ty = p45[0] + t[0], p45[1] + t[1]
+            dx = local[0] - p12[0] - (c234 * tx - s234 * ty)
+            dy = local[1] - p12[1] - (s234 * tx + c234 * ty)
+            for q2, q3 in self._planar(dx, dy, seed):
                 q4 = self.sigma4 * (phi234 - q2 - self.sigma3 * q3)
                 q = [q1, q2, q3, q4, q5, q6]
                 out.append([-v for v in reversed(q)] if self.reversed else q)
         return out
 
-    def _planar(self, delta, seed):
-        """Subproblems 3 and 1: R_2 (p_23 + R_3 p_34) = δ about h → (q_2, q_3) pairs."""
-        h, p23, p34 = self.h, self.p23, self.p34
-
-        def perp(v):
-            a = _dot(h, v)
-            return (v[0] - a * h[0], v[1] - a * h[1], v[2] - a * h[2])
-
-        a, b, d = perp(p23), perp(p34), perp(delta)
-        # 2 aᵀ rot(h, φ) b = |d|² − |a|² − |b|², φ = σ3 q_3
-        A, B, C = _harmonic(h, a, b)
-        K = 0.5 * (_dot(d, d) - _dot(a, a) - _dot(b, b)) - C
+    def _planar(self, dx, dy, seed):
+        """Subproblems 3 and 1 in the plane ⟂ h: rot(q_2) (p_23 + rot(φ_3) p_34) = (dx, dy)."""
+        A, B, half_sum = self.sp3
+        (ax, ay, _), (bx, by, _) = self.p23, self.p34
         out = []
-        for phi3 in _cos_sin_solutions(A, B, K):
-            v = _sub(a, (0.0, 0.0, 0.0))
-            rb = _rotate(h, math.cos(phi3), math.sin(phi3), b)
-            v = (v[0] + rb[0], v[1] + rb[1], v[2] + rb[2])
-            out.append((_sp1(h, v, d, seed[1]), self.sigma3 * phi3))
+        for phi3 in _cos_sin_solutions(A, B, 0.5 * (dx * dx + dy * dy) - half_sum):
+            c, s = math.cos(phi3), math.sin(phi3)
+            vx, vy = ax + c * bx - s * by, ay + s * bx + c * by
+            if vx * vx + vy * vy < SINGULAR or dx * dx + dy * dy < SINGULAR:
+                q2 = seed[1]                                     # the wrist point on axis 2
+            else:
+                q2 = math.atan2(vx * dy - vy * dx, vx * dx + vy * dy)
+            out.append((q2, self.sigma3 * phi3))
         return out
 
 

@@ -276,14 +276,16 @@ def _closed_form(context, frame_id, B_G_T, B_N_T, seed, all_solutions, tolerance
         return IKResult(False, NO_IK_SOLUTION, None, [], math.inf, math.inf, name, 0.0,
                         "the goal is out of reach (no closed-form candidate)")
     ranked, outside = context.limits.rank(candidates, seed_list)      # wrap_into_limits
-    solutions, errors = [], None
+    solutions, kept, errors = [], [], None
+    fk, (position_tolerance, orientation_tolerance) = backend.fk, tolerances
     for _, _, values in ranked:
-        q = np.array(values)
-        if all_solutions and any(np.max(np.abs(q - s)) <= CLOSED_FORM_DUPLICATE for s in solutions):
+        if all_solutions and any(_same(values, other) for other in kept):
             continue
-        e = pose_errors(backend.fk(q, frame_id), B_G_T)
-        if e[0] <= tolerances[0] and e[1] <= tolerances[1]:
+        q = np.array(values)
+        e = pose_errors(fk(q, frame_id), B_G_T)
+        if e[0] <= position_tolerance and e[1] <= orientation_tolerance:
             solutions.append(q)
+            kept.append(values)
             errors = errors or e
             if not all_solutions:
                 break
@@ -296,6 +298,17 @@ def _closed_form(context, frame_id, B_G_T, B_N_T, seed, all_solutions, tolerance
                         details=details)
     return IKResult(True, SUCCESS, solutions[0].copy(), solutions, errors[0], errors[1], name, 0.0,
                     f"{len(solutions)} solution(s)", details=details)
+
+
+def _same(a, b):
+    """Two closed-form solutions (lists of floats) within CLOSED_FORM_DUPLICATE in every joint.
+
+    Plain Python: for six floats this is ~10× faster than a numpy max-abs reduction.
+    """
+    for x, y in zip(a, b, strict=True):
+        if x - y > CLOSED_FORM_DUPLICATE or y - x > CLOSED_FORM_DUPLICATE:
+            return False
+    return True
 
 
 def _reaches(backend, frame_id, q, B_G_T, tolerances):
