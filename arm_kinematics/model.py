@@ -181,7 +181,7 @@ class RobotModel:
         Runs the compiled path (:class:`arm_kinematics.pinocchio_model.PublicKinematics`);
         :meth:`link_frames_dh_product` is the textbook product it is tested against.
         """
-        return self.fast.link_frames(q)
+        return (self._fast or self._build_fast()).link_frames(q)
 
     def link_frames_dh_product(self, q):
         """F12/F13 as in the textbook: the product of the link transforms, in numpy.
@@ -252,8 +252,19 @@ class RobotModel:
 
     def _build_fast(self):
         from arm_kinematics.pinocchio_model import PublicKinematics
-        self._fast = PublicKinematics(self)
-        return self._fast
+        self._fast = fast = PublicKinematics(self)
+        # From now on model.fk(q) is the compiled closure itself (an instance attribute wins
+        # over the method): one Python call less per call, ~10 % of a ~1 µs FK.
+        self.fk, self.jacobian, self.link_frames = fast.fk, fast.jacobian, fast.link_frames
+        return fast
+
+    def __getstate__(self):
+        """Pickle the constants only; the compiled paths are rebuilt on first use."""
+        state = dict(self.__dict__)
+        for key in ("fk", "jacobian", "link_frames"):
+            state.pop(key, None)
+        state["_fast"] = state["_kernel"] = None
+        return state
 
     # ---- batch forward kinematics and Jacobians -------------------------------------------
     @property

@@ -226,14 +226,18 @@ class PublicKinematics:
             return update(model, data, frame_id(frame)).homogeneous
 
         def fk(q, frame="tool", reference="base"):
+            """F12/F59. ^reference_frame T(q), 4×4 (RobotModel.fk, compiled)."""
+            # the common case costs one finite check; Pinocchio itself refuses a wrong size or
+            # dtype, and any refusal goes through check(), which raises our message or converts
             try:
                 data = local.data
-                if not (q.shape == shape and isfinite(sum(q.tolist()))):
-                    q = check(q)
-            except AttributeError:      # no Data for this thread yet, or q is not an ndarray
+                if not isfinite(sum(q.tolist())):
+                    raise ValueError
+                forward(model, data, q)
+            except Exception:           # no Data for this thread yet, not finite, a list, a size
                 data = data_of_thread()
                 q = check(q)
-            forward(model, data, q)
+                forward(model, data, q)
             if frame == "tool" and reference in base_names:
                 return update(model, data, tool_id).homogeneous
             T = placement(data, frame)
@@ -242,20 +246,24 @@ class PublicKinematics:
             return inverse_transform(placement(data, reference)) @ T
 
         def link_frames(q):
+            """F12/F13. (n+1, 4, 4): ^0_i T, i = 0..n (RobotModel.link_frames, compiled)."""
             data = data_of_thread()
             forward(model, data, checked(q))
             # one updateFramePlacement per link: indexing data.oMf costs ~5 µs per element
             return np.array([update(model, data, i).homogeneous for i in link_ids])
 
         def jacobian(q, frame="base", tip="tool"):
+            """F22/F23. 6×n Jacobian [v; ω] of `tip`'s origin in `frame` (RobotModel.jacobian, compiled)."""
+            tip_id = tool_id if tip == "tool" else frame_id(tip)
             try:
                 data = local.data
-                if not (q.shape == shape and isfinite(sum(q.tolist()))):
-                    q = check(q)
-            except AttributeError:
+                if not isfinite(sum(q.tolist())):
+                    raise ValueError
+                if frame in base_names:
+                    return frame_jacobian(model, data, q, tip_id, lwa)
+            except Exception:           # as in fk: check() raises our message or converts
                 data = data_of_thread()
                 q = check(q)
-            tip_id = tool_id if tip == "tool" else frame_id(tip)
             if frame in base_names:
                 return frame_jacobian(model, data, q, tip_id, lwa)
             if frame == tip:

@@ -218,3 +218,12 @@ def test_backend_rejects_bad_configurations():
         backend.frame_pose(np.zeros(model.n), "nowhere")
     with pytest.raises(ValueError, match="qd"):
         backend.tool_twist(np.zeros(model.n), np.full(model.n, np.nan))
+
+
+def test_a_model_pickles_and_its_copy_computes_the_same():
+    import pickle
+    model = RobotModel.from_yaml(YAML_FILES[0])
+    q = np.full(model.n, 0.3)
+    T = model.fk(q)                                  # builds the compiled path first
+    copy = pickle.loads(pickle.dumps(model))
+    assert np.array_equal(copy.fk(q), T) and np.array_equal(copy.jacobian(q), model.jacobian(q))
