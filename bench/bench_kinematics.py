@@ -1,7 +1,8 @@
-"""Per-call time of forward kinematics and Jacobians: the nodes' path (KinematicsBackend), the
-textbook numpy path (RobotModel.fk / .jacobian, velocity propagation) and Pinocchio's own Python
-calls, on the same configurations in the same run (PUMA 560 if its file exists, else a PUMA-like
-6R built here), plus batch FK throughput (RobotModel.fk_batch) next to a loop of Pinocchio calls.
+"""Per-call time of forward kinematics and Jacobians: the public API (RobotModel.fk / .jacobian /
+.link_frames, compiled), the nodes' path (KinematicsBackend), the textbook numpy path
+(fk_dh_product, jacobian_from_axes, velocity propagation) and Pinocchio's own Python calls, on
+the same configurations in the same run (PUMA 560 if its file exists, else a PUMA-like 6R built
+here), plus batch FK throughput (RobotModel.fk_batch) next to a loop of Pinocchio calls.
 
 Figures only (`name: value unit`); nothing here passes or fails on time.
 Run: `.venv/bin/python -c "import bench.bench_kinematics as b; b.run()"` or `./arm bench kinematics`.
@@ -16,6 +17,7 @@ from arm_kinematics import RobotModel
 from arm_kinematics.pinocchio_model import KinematicsBackend
 from arm_kinematics.robot_description import description_from_dict
 from arm_kinematics.velocities import jacobian_from_propagation
+from bench.marks import mark
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 STATES = 200
@@ -94,9 +96,15 @@ def run():
           f"{_per_call_us(pin_fk_all_frames, states):.2f} us")
     print(f"fk_pinocchio_framesForwardKinematics: {_per_call_us(pin_frames_fk, states):.2f} us")
     print(f"fk_node_over_pinocchio: {node_fk / pin_fk:.2f} x")
-    print(f"fk_textbook_model_fk: {_per_call_us(model.fk, states):.2f} us")
+    model.fk(states[0])                                   # builds the compiled path
+    public_fk = _per_call_us(model.fk, states)
+    print(f"fk_public_model_fk: {public_fk:.2f} us")
+    print(f"fk_public_over_pinocchio: {public_fk / pin_fk:.2f} x  {mark(public_fk / pin_fk, 1.5, 'x')}")
+    print(f"fk_textbook_model_fk_dh_product: {_per_call_us(model.fk_dh_product, states):.2f} us")
     print(f"link_poses_node_backend: {_per_call_us(backend.link_poses, states):.2f} us")
-    print(f"link_poses_textbook_model_link_frames: {_per_call_us(model.link_frames, states):.2f} us")
+    print(f"link_frames_public_model_link_frames: {_per_call_us(model.link_frames, states):.2f} us")
+    print(f"link_frames_textbook_model_link_frames_dh_product: "
+          f"{_per_call_us(model.link_frames_dh_product, states):.2f} us")
 
     node_jac = _per_call_us(backend.tool_jacobian, states)
     pin_jac = _per_call_us(lambda q: frame_jacobian(pm, data, q, tool, lwa), states)
@@ -105,7 +113,12 @@ def run():
           f"{_per_call_us(lambda q: backend.jacobian(q, 'tool'), states):.2f} us")
     print(f"jacobian_pinocchio_computeFrameJacobian: {pin_jac:.2f} us")
     print(f"jacobian_node_over_pinocchio: {node_jac / pin_jac:.2f} x")
-    print(f"jacobian_textbook_model_jacobian: {_per_call_us(model.jacobian, states):.2f} us")
+    public_jac = _per_call_us(model.jacobian, states)
+    print(f"jacobian_public_model_jacobian: {public_jac:.2f} us")
+    print(f"jacobian_public_over_pinocchio: {public_jac / pin_jac:.2f} x  "
+          f"{mark(public_jac / pin_jac, 1.5, 'x')}")
+    print(f"jacobian_textbook_model_jacobian_from_axes: "
+          f"{_per_call_us(model.jacobian_from_axes, states):.2f} us")
     print(f"jacobian_textbook_velocity_propagation: "
           f"{_per_call_us(lambda q: jacobian_from_propagation(model, q), states):.2f} us")
 
