@@ -19,6 +19,7 @@ import numpy as np
 
 from arm_kinematics import RobotModel
 from arm_kinematics.ik import solve_ik
+from bench.marks import mark
 
 ROBOTS = pathlib.Path(__file__).resolve().parent.parent / "config" / "robots"
 TIMEOUT = 0.005           # s
@@ -28,9 +29,11 @@ ANCHORS = {
     "ur5": {"success": "TRAC-IK 99.17 %, KDL 16.5 %", "mean": "TRAC-IK 0.37 ms"},
     "panda": {"success": "TRAC-IK 99.88 %, KDL 62 %", "mean": "TRAC-IK 0.37 ms"},
 }
-TARGETS = {"analytic": {"success": "target 100 %", "mean": "target <= 0.050 ms"},
+TARGETS = {"analytic": {"success": "target 100 %", "mean": "target <= 2x EAIK: see ./arm bench peers"},
            "numeric": {"success": "target >= 99.9 %", "mean": "target <= 1 ms"}}
-CASES = [("puma560", "analytic"), ("puma560", "numeric"), ("panda", "numeric"), ("ur5", "numeric")]
+CASES = [("puma560", "analytic"), ("ur5", "analytic"), ("puma560", "numeric"), ("panda", "numeric"),
+         ("ur5", "numeric")]
+SLOWER = 3.0   # numeric cases also run with TIMEOUT / SLOWER: as on a 3× slower machine
 
 
 def sample_count(samples=None):
@@ -39,7 +42,7 @@ def sample_count(samples=None):
     return int(os.environ.get("ARM_BENCH_IK_SAMPLES", os.environ.get("ARM_BENCH_SAMPLES", 10_000)))
 
 
-def measure(model, solver, samples, rng_seed=2015):
+def measure(model, solver, samples, rng_seed=2015, timeout=TIMEOUT):
     """(success flags, solve times in s) for `samples` random goals of `model`."""
     rng = np.random.default_rng(rng_seed)
     Q = rng.uniform(model.lower, model.upper, (samples, model.n))
@@ -50,7 +53,7 @@ def measure(model, solver, samples, rng_seed=2015):
     times = np.zeros(samples)
     for k in range(samples):
         start = time.perf_counter()
-        r = solve_ik(model, goals[k], seed=seed, solver=solver, timeout=TIMEOUT,
+        r = solve_ik(model, goals[k], seed=seed, solver=solver, timeout=timeout,
                      position_tolerance=TOLERANCE, orientation_tolerance=TOLERANCE)
         times[k] = time.perf_counter() - start
         success[k] = r.success
@@ -76,6 +79,11 @@ def run(samples=None):
         print(f"{name}.mean: {ms.mean():.4f} ms{note(robot, solver, 'mean')}")
         print(f"{name}.median: {np.median(ms):.4f} ms")
         print(f"{name}.p99: {np.percentile(ms, 99):.4f} ms")
+        if solver == "numeric":
+            slow, _ = measure(model, solver, samples, timeout=TIMEOUT / SLOWER)
+            rate = 100.0 * slow.mean()
+            print(f"{name}.success_at_timeout_over_{SLOWER:g}: {rate:.2f} % (as on a {SLOWER:g}x slower "
+                  f"machine)  {mark(rate, 99.9, '%', higher=True)}")
         sys.stdout.flush()
 
 
