@@ -123,7 +123,7 @@ def numeric_peer(name):
         ours_ok += r.success
         iterations.append(r.iterations)
         start = time.perf_counter()
-        s = ets.ik_LM(T, q0=seed, tol=1e-10)
+        s = ets.ik_LM(T, q0=seed, tol=1e-12)      # E = ½eᵀe ≤ 1e-12: |e| ≤ 1.4e-6, inside our 1e-5
         elapsed = time.perf_counter() - start
         theirs_t.append(elapsed)
         if s.success and elapsed <= TIMEOUT and model.within_limits(s.q, 1e-12):

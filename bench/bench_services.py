@@ -4,6 +4,7 @@ Starts ik_server, dynamics_server, trajectory_server and fk_publisher (PUMA 560)
 localhost domain and times N sequential calls of each (p50 / p99 / mean), next to the
 solve/compute time the server reports, so transport and Python overhead can be told apart.
 """
+import collections
 import os
 import pathlib
 import sys
@@ -126,7 +127,7 @@ def run():
                 r = PlanTrajectory.Request(joint_waypoints=[JointTrajectoryPoint(positions=Q[k].tolist())])
                 r.start_state = JointState(name=model.joint_names, position=Q[k - 1].tolist())
                 return r
-            answers = []
+            answers = collections.deque(maxlen=50)      # a growing list would make the GC slow the loop
 
             def planned(response):
                 answers.append(response)
@@ -136,7 +137,7 @@ def run():
             print(f"plan_trajectory_round_trip: {percentiles(rt)} (server {np.mean(inside) * 1e3:.2f} ms, "
                   "ruckig, 1 waypoint, 0.01 s samples)")
             print(ratio_line("plan_trajectory", rt, inside, 2.0))
-            print(plan_profile(answers[-50:], PlanTrajectory.Response))
+            print(plan_profile(list(answers), PlanTrajectory.Response))
 
             def fk_request(k):
                 state = JointState(name=model.joint_names, position=Q[k].tolist())

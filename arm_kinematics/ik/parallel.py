@@ -128,7 +128,6 @@ class ParallelAxesSolver:
         B = np.array([[-a5, -b5], [-a5r, -b5r]])
         U, sigma, _ = np.linalg.svd(B)
         self.rank = 2 if sigma[1] > RANK_TOLERANCE * sigma[0] else (1 if sigma[0] > RANK_TOLERANCE else 0)
-        self.B = B
         self.u_null, self.u_other = tuple(U[:, 1]), tuple(U[:, 0])
         self.B_other = tuple(U[:, 0] @ B)                    # uᵀ B for the row that keeps x_5
         self.B_inverse = np.linalg.inv(B) if self.rank == 2 else None
