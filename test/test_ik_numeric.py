@@ -108,6 +108,7 @@ def test_timeout_is_honoured_on_an_unreachable_goal():
     # 0.95 m from the shoulder: inside the reach ball (0.986 m, a bound) but beyond the Panda's
     # true reach (0.858 m), so only the search can find out, and it runs out of time
     T[:3, 3] = [0.95, 0.0, 0.333]
+    solve_ik(m, m.fk(0.5 * (m.lower + m.upper)))          # the first call builds the model's caches
     for timeout in (0.002, 0.02):
         r = solve_ik(m, T, timeout=timeout)
         assert not r.success and r.status == "TIMED_OUT" and r.q is None
@@ -132,7 +133,7 @@ def test_a_goal_beyond_the_reach_bound_is_no_ik_solution_at_once(solver):
     T[:3, 3] = [5.0, 0.0, 0.0]                            # 5 m from the Panda's base
     r = solve_ik(m, T, solver=solver, timeout=1.0)
     assert r.status == "NO_IK_SOLUTION" and not r.success and r.q is None and r.attempts == 0
-    assert "out of reach" in r.message and r.solve_time < 0.01      # no search ran
+    assert "out of reach" in r.message and r.solve_time < 0.1       # no search ran (budget: 1 s)
     assert r.details["goal_distance"] > r.details["reach_radius"]
 
 

@@ -67,6 +67,7 @@ class PinocchioBackend:
     def __init__(self, robot):
         self.model = build_pinocchio_model(robot)
         self._local = threading.local()
+        self._limit_constants = {}
 
     @property
     def data(self):
@@ -78,6 +79,22 @@ class PinocchioBackend:
 
     def frame_id(self, name):
         return self.model.getFrameId(name)
+
+    def limit_constants(self, lower, upper, revolute):
+        """(turnable joints or None, restart sampling box) for these limits, computed once.
+
+        Restarts are drawn inside the limits; an infinite limit (continuous joint) gives one turn.
+        """
+        key = (lower.tobytes(), upper.tobytes(), revolute.tobytes())
+        constants = self._limit_constants.get(key)
+        if constants is None:
+            turnable = np.isfinite(lower) & np.isfinite(upper) & (upper - lower >= TWO_PI) & revolute
+            turnable = turnable if turnable.any() and WRAP_FULL_TURNS else None
+            sample_lower = np.where(np.isfinite(lower), lower,
+                                    np.where(np.isfinite(upper), upper - TWO_PI, -math.pi))
+            sample_upper = np.where(np.isfinite(upper), upper, sample_lower + TWO_PI)
+            constants = self._limit_constants[key] = (turnable, sample_lower, sample_upper)
+        return constants
 
     def fk(self, q, frame_id):
         """^B_frame T(q) as a 4×4 array."""
@@ -101,6 +118,7 @@ def solve_numeric(backend, frame_id, B_G_T, seed, lower, upper, revolute, positi
     """LM with restarts (see the module docstring). Returns a dict.
 
     Keys: solutions (list of q reaching the goal within both tolerances, in the order found),
+    errors ((position, orientation) error of each solution),
     best_q / best_position_error / best_orientation_error (the closest configuration reached),
     attempts, iterations, timed_out. `active` (n,) bool: joints that may move (others keep
     the seed). `deadline` is a ``time.perf_counter()`` value. Stops at the first solution
@@ -108,18 +126,14 @@ def solve_numeric(backend, frame_id, B_G_T, seed, lower, upper, revolute, positi
     """
     model, data = backend.model, backend.data
     n = model.nq
-    goal = pin.SE3(np.array(B_G_T, dtype=float))
+    goal = pin.SE3(B_G_T)
     frozen = None if active is None or active.all() else ~active
-    rng = np.random.default_rng(random_seed)
+    rng = None                      # built at the first restart: most goals need none (~25 µs)
     diagonal = slice(None, None, n + 1)
     start = np.minimum(np.maximum(seed, lower), upper)
-    turnable = np.isfinite(lower) & np.isfinite(upper) & (upper - lower >= TWO_PI) & revolute
-    turnable = turnable if turnable.any() and WRAP_FULL_TURNS else None
-    # restarts are drawn inside the limits; an infinite limit (continuous joint) gives one turn
-    sample_lower = np.where(np.isfinite(lower), lower, np.where(np.isfinite(upper), upper - TWO_PI, -math.pi))
-    sample_upper = np.where(np.isfinite(upper), upper, sample_lower + TWO_PI)
+    turnable, sample_lower, sample_upper = backend.limit_constants(lower, upper, revolute)
     q = start.copy()
-    solutions, best = [], (np.inf, np.inf, np.inf, q.copy())
+    solutions, errors, best = [], [], (np.inf, np.inf, np.inf, q.copy())
     attempts = iterations = 0
     timed_out = False
     while True:
@@ -140,6 +154,7 @@ def solve_numeric(backend, frame_id, B_G_T, seed, lower, upper, revolute, positi
                 best = (score, ep, eo, q)                # q is never changed in place
             if ep <= position_tolerance and eo <= orientation_tolerance:
                 solutions.append(q)
+                errors.append((ep, eo))
                 break
             history.append(score)
             if len(history) > STALL_ITERATIONS and score > 0.5 * history[-1 - STALL_ITERATIONS]:
@@ -180,6 +195,8 @@ def solve_numeric(backend, frame_id, B_G_T, seed, lower, upper, revolute, positi
         if time.perf_counter() > deadline:
             timed_out = True
             break
+        if rng is None:
+            rng = np.random.default_rng(random_seed)
         candidates = rng.uniform(sample_lower, sample_upper, (RESTART_CANDIDATES, n))
         if frozen is not None:
             candidates[:, frozen] = start[frozen]
@@ -196,6 +213,6 @@ def solve_numeric(backend, frame_id, B_G_T, seed, lower, upper, revolute, positi
                          + RESTART_WEIGHT * math.sqrt(u * u + v * v + w * w))
                 if score < best_score:
                     best_score, q = score, c
-    return {"solutions": solutions, "best_q": best[3], "best_position_error": best[1],
+    return {"solutions": solutions, "errors": errors, "best_q": best[3], "best_position_error": best[1],
             "best_orientation_error": best[2], "attempts": attempts, "iterations": iterations,
             "timed_out": timed_out and not solutions}

@@ -155,8 +155,10 @@ def solve_ik(model, T_goal, seed=None, all_solutions=False, solver="auto", timeo
         ones found until the timeout or max_attempts).
     solver: "auto" (closed form if the model has one, else numeric), "analytic", "numeric".
     timeout: s, steady clock; bounds the numeric search (the closed form needs ~tens of µs
-        and ignores it). tip: the frame to place ("tool" {T}, "wrist" {W}, or any frame on
-        a link; a frame on link k < n moves joints 1..k only, numerically).
+        and ignores it), counted once the model's caches exist (a model's first call builds
+        them, outside the budget; solve_time includes it).
+    tip: the frame to place ("tool" {T}, "wrist" {W}, or any frame on a link; a frame on link
+        k < n moves joints 1..k only, numerically).
     position_tolerance (m, default 1e-5) and orientation_tolerance (rad, default 1e-5): the
         accepted errors ‖p − p_goal‖ and ∠(Rᵀ R_goal), as in the TRAC-IK benchmark.
     random_seed: seeds the numeric restarts (same value, same answer). max_attempts: cap on
@@ -183,6 +185,9 @@ def solve_ik(model, T_goal, seed=None, all_solutions=False, solver="auto", timeo
     if max_attempts is not None and (not isinstance(max_attempts, int) or max_attempts < 1):
         raise ValueError(f"max_attempts: must be a positive integer or None, got {max_attempts!r}")
     context = _context(model)
+    # the budget is the search's: building a model's caches on its first call (tens of ms:
+    # Pinocchio model, closed-form detection) must not eat it
+    search_start = time.perf_counter()
     if seed is None:
         seed = context.mid_limits
         seed_list = context.mid_limits_list
@@ -219,7 +224,7 @@ def solve_ik(model, T_goal, seed=None, all_solutions=False, solver="auto", timeo
         result = _closed_form(context, frame_id, B_G_T, B_N_T, seed, all_solutions, tolerances, seed_list)
     else:
         result = _numeric(model, context.backend, frame_id, B_G_T, seed, all_solutions, tolerances,
-                          start + timeout, random_seed, k, max_attempts)
+                          search_start + timeout, random_seed, k, max_attempts)
         if closed_form is None and solver == "auto":
             result.details["why_not_analytic"] = context.why_not_closed_form
     result.solve_time = time.perf_counter() - start
@@ -329,6 +334,11 @@ def _numeric(model, backend, frame_id, B_G_T, seed, all_solutions, tolerances, d
                    else f"no solution in {out['attempts']} descents")
         return IKResult(False, status, None, [], out["best_position_error"], out["best_orientation_error"],
                         "numeric", 0.0, message, best_q=out["best_q"], **counts)
+    if len(out["solutions"]) == 1:          # the usual answer: nothing to rank
+        q = out["solutions"][0]
+        ep, eo = out["errors"][0]
+        return IKResult(True, SUCCESS, q.copy(), [q.copy()], ep, eo, "numeric", 0.0, "1 solution(s)",
+                        **counts)
     Q = np.array(out["solutions"])
     Q = Q[unique_rows(Q, np.argsort(seed_distance(Q, seed), kind="stable"), NUMERIC_DUPLICATE)]
     ep, eo = pose_errors(backend.fk(Q[0], frame_id), B_G_T)
