@@ -88,6 +88,8 @@ def analytic_peer(name):
         raw.append(time.perf_counter() - start)
     ours, theirs = 1e6 * np.mean(ours_t), 1e6 * np.mean(theirs_t)
     c = np.array(counts).mean(axis=0)
+    print(f"peers.{name}.all_solutions.median_ours_eaik: {1e6 * np.median(ours_t):.1f} us, "
+          f"{1e6 * np.median(theirs_t):.1f} us (medians: less sensitive to a loaded machine)")
     print(f"peers.{name}.all_solutions.ours ({kind}): {ours:.1f} us mean, original found "
           f"{100.0 * ours_found / SAMPLES:.2f} %, {c[0]:.2f} solutions (within limits, FK-checked)")
     print(f"peers.{name}.all_solutions.eaik: {theirs:.1f} us mean, original found "
@@ -130,6 +132,8 @@ def numeric_peer(name):
             e = pose_errors(model.fk(np.asarray(s.q, float), tip), T)
             theirs_ok += e[0] <= TOLERANCE and e[1] <= TOLERANCE
     ours, theirs = 1e3 * np.mean(ours_t), 1e3 * np.mean(theirs_t)
+    print(f"peers.{name}.numeric.median_ours_rtb: {1e3 * np.median(ours_t):.3f} ms, "
+          f"{1e3 * np.median(theirs_t):.3f} ms")
     ours_rate, theirs_rate = 100.0 * ours_ok / SAMPLES, 100.0 * theirs_ok / SAMPLES
     print(f"peers.{name}.numeric.ours: {ours_rate:.2f} % {mark(ours_rate, 99.9, '%', higher=True)}, "
           f"{ours:.3f} ms mean, {np.mean(iterations):.1f} iterations mean")

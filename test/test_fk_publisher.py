@@ -119,3 +119,31 @@ def test_bad_joint_states_give_no_output_and_no_crash(ros, puma):
     ros.spin_until(lambda: poses, 10.0, "/tool_pose after a good joint state")
     np.testing.assert_allclose(transform_from_pose(poses[-1].pose), model.fk(np.zeros(6)), atol=1e-12)
     assert "ignored /joint_states" in proc.log()
+
+
+def test_transform_from_pose_is_the_quaternion_formula_and_names_bad_fields():
+    import pytest
+    from geometry_msgs.msg import Pose
+
+    from arm_kinematics.nodes.conversions import PoseError
+    from arm_kinematics.quaternions import matrix_from_quaternion_wxyz
+    rng = np.random.default_rng(31)
+    for _ in range(200):
+        q_wxyz = rng.normal(size=4)
+        q_wxyz /= np.linalg.norm(q_wxyz)
+        p = rng.normal(size=3)
+        pose = Pose()
+        pose.position.x, pose.position.y, pose.position.z = p.tolist()
+        o = pose.orientation
+        o.w, o.x, o.y, o.z = (q_wxyz * (1.0 + 5e-7)).tolist()          # renormalised within 1e-6
+        T = transform_from_pose(pose)
+        assert np.abs(T[:3, :3] - matrix_from_quaternion_wxyz(q_wxyz)).max() < 1e-14
+        assert np.array_equal(T[:3, 3], p) and np.array_equal(T[3], [0.0, 0.0, 0.0, 1.0])
+    for attr, value, match in (("position.y", float("nan"), "target.position is not finite"),
+                               ("orientation.z", float("inf"), "target.orientation is not finite"),
+                               ("orientation.w", 2.0, "unit quaternion")):
+        pose = Pose()
+        part, name = attr.split(".")
+        setattr(getattr(pose, part), name, value)
+        with pytest.raises(PoseError, match=match):
+            transform_from_pose(pose, "target")

@@ -5,11 +5,7 @@ import numpy as np
 from geometry_msgs.msg import Pose, Twist, Wrench
 from sensor_msgs.msg import JointState
 
-from arm_kinematics.quaternions import (
-    matrix_from_quaternion_wxyz,
-    quaternion_wxyz_from_matrix,
-)
-from arm_kinematics.transforms import transform_from_rotation_translation
+from arm_kinematics.quaternions import quaternion_wxyz_from_matrix
 
 
 class PoseError(ValueError):
@@ -42,16 +38,22 @@ def transform_from_pose(pose, field="pose", unit_tolerance=1e-6):
     tools produce such); anything further off is an error, never a silent guess.
     """
     p, o = pose.position, pose.orientation
-    position = np.array([p.x, p.y, p.z])
-    q_wxyz = np.array([o.w, o.x, o.y, o.z])
-    if not np.all(np.isfinite(position)):
-        raise PoseError(f"{field}.position is not finite: {position.tolist()}")
-    if not np.all(np.isfinite(q_wxyz)):
-        raise PoseError(f"{field}.orientation is not finite: (x, y, z, w) = {q_wxyz[[1, 2, 3, 0]].tolist()}")
-    norm = math.sqrt(float(q_wxyz @ q_wxyz))
+    px, py, pz, w, x, y, z = p.x, p.y, p.z, o.w, o.x, o.y, o.z
+    # plain floats: a request's pose is 7 numbers, and numpy calls cost more than the arithmetic
+    if not math.isfinite(px + py + pz):
+        raise PoseError(f"{field}.position is not finite: {[px, py, pz]}")
+    if not math.isfinite(w + x + y + z):
+        raise PoseError(f"{field}.orientation is not finite: (x, y, z, w) = {[x, y, z, w]}")
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
     if abs(norm - 1.0) > unit_tolerance:
         raise PoseError(f"{field}.orientation must be a unit quaternion (x, y, z, w), norm is {norm:.6g}")
-    return transform_from_rotation_translation(matrix_from_quaternion_wxyz(q_wxyz / norm), position)
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    # F9, R_ε(η) as in quaternions.matrix_from_quaternion_wxyz
+    return np.array([
+        [2.0 * (w * w + x * x) - 1.0, 2.0 * (x * y - w * z), 2.0 * (x * z + w * y), px],
+        [2.0 * (x * y + w * z), 2.0 * (w * w + y * y) - 1.0, 2.0 * (y * z - w * x), py],
+        [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 2.0 * (w * w + z * z) - 1.0, pz],
+        [0.0, 0.0, 0.0, 1.0]])
 
 
 def twist_from_vector(v_omega):
