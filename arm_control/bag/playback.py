@@ -1,0 +1,76 @@
+"""The player's schedule, no ROS inside: when each recorded message is due on the wall clock.
+
+A message logged at t (bag time, ns) is due at
+    wall_start + (t - bag_start - start_offset) / rate
+on a monotonic clock; pausing shifts wall_start by the time spent paused, so resuming goes on
+where it stopped; a step while paused releases exactly one message. Looping starts the bag
+again once the last message is out, so the loop period is the bag's duration over the rate.
+"""
+import time
+
+SPIN_WINDOW = 0.002   # s before a deadline that the player stops sleeping and spins on the clock
+
+
+class PlaybackClock:
+    def __init__(self, bag_start_ns, rate=1.0, start_offset=0.0, now=time.monotonic):
+        if not rate > 0.0:
+            raise ValueError(f"rate must be > 0, got {rate}")
+        if start_offset < 0.0:
+            raise ValueError(f"start_offset must be >= 0 s, got {start_offset}")
+        self.now = now
+        self.rate = rate
+        self.origin_ns = bag_start_ns + int(start_offset * 1e9)
+        self.wall_start = now()
+        self.paused_at = None
+        self.steps = 0
+
+    def restart(self, bag_start_ns):
+        """Next loop: the first message is due now."""
+        self.origin_ns = bag_start_ns
+        self.wall_start = self.now()
+
+    def due(self, log_time_ns):
+        """Monotonic time at which a message logged at log_time_ns is to be published."""
+        return self.wall_start + (log_time_ns - self.origin_ns) * 1e-9 / self.rate
+
+    def bag_time_ns(self):
+        """The bag time being played (what /clock carries)."""
+        now = self.paused_at if self.paused_at is not None else self.now()
+        return self.origin_ns + int((now - self.wall_start) * self.rate * 1e9)
+
+    @property
+    def paused(self):
+        return self.paused_at is not None
+
+    def pause(self):
+        if self.paused_at is None:
+            self.paused_at = self.now()
+
+    def resume(self):
+        if self.paused_at is not None:
+            self.wall_start += self.now() - self.paused_at
+            self.paused_at = None
+
+    def step(self):
+        """While paused, allow one message out now (its time becomes the paused position)."""
+        if self.paused_at is not None:
+            self.steps += 1
+
+    def take_step(self, log_time_ns):
+        """Consume a step for the message at log_time_ns; the schedule moves to its time."""
+        if self.steps <= 0:
+            return False
+        self.steps -= 1
+        self.wall_start = self.paused_at - (log_time_ns - self.origin_ns) * 1e-9 / self.rate
+        return True
+
+    def wait_until(self, deadline, should_stop=lambda: False, max_sleep=0.05):
+        """Sleep, then spin the last SPIN_WINDOW, until `deadline`; False if paused or stopped."""
+        while True:
+            if self.paused_at is not None or should_stop():
+                return False
+            remaining = deadline - self.now()
+            if remaining <= 0.0:
+                return True
+            if remaining > SPIN_WINDOW:
+                time.sleep(min(max_sleep, remaining - SPIN_WINDOW))
