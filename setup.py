@@ -14,6 +14,9 @@ NODES = {
     "ik_server": "arm_kinematics.nodes.ik_server:main",
     "dynamics_server": "arm_dynamics.nodes.dynamics_server:main",
     "arm_bringup": "arm_control.bringup:main",
+    "bag_recorder": "arm_control.nodes.bag_recorder:main",
+    "bag_player": "arm_control.nodes.bag_player:main",
+    "arm-bag": "arm_control.bag.cli:main",
 }
 
 setup(

@@ -20,8 +20,9 @@ from importlib.metadata import entry_points
 # Start order: the driver first, so the others find /joint_states.
 START_ORDER = ("sim_driver", "fk_publisher", "ik_server", "dynamics_server", "trajectory_server",
                "arm_controller", "bag_recorder")
-# Not started by default: the player replays a bag and would fight the driver.
-NOT_BY_DEFAULT = ("arm_bringup", "bag_player")
+# Not started by default: the player replays a bag and would fight the driver; the recorder
+# runs when asked (--record DIR); arm-bag is a command-line tool, not a node.
+NOT_BY_DEFAULT = ("arm_bringup", "bag_player", "bag_recorder", "arm-bag")
 STOP_GRACE = 10.0   # s between SIGINT and SIGKILL
 
 
@@ -53,9 +54,10 @@ def find_executable(name):
 
 
 class Bringup:
-    def __init__(self, nodes, ros_args, log=print):
+    def __init__(self, nodes, ros_args, log=print, node_args=None):
         self.nodes = nodes
         self.ros_args = ros_args
+        self.node_args = node_args or {}     # name -> extra --ros-args of that node only
         self.log = log
         self.processes = {}
         self.stopping = False
@@ -65,7 +67,8 @@ class Bringup:
             exe = find_executable(name)
             if exe is None:
                 raise FileNotFoundError(f"node executable {name!r} not found (is arm_suite installed?)")
-            cmd = [exe] + (["--ros-args"] + self.ros_args if self.ros_args else [])
+            ros_args = self.ros_args + self.node_args.get(name, [])
+            cmd = [exe] + (["--ros-args"] + ros_args if ros_args else [])
             self.processes[name] = subprocess.Popen(cmd)
             self.log(f"[arm_bringup] started {name} (pid {self.processes[name].pid})")
 
@@ -113,6 +116,8 @@ def parse_args(argv):
     parser.add_argument("--robot", help="robot file passed to every node as the `robot` parameter")
     parser.add_argument("--params-file", help="ROS parameter YAML passed to every node")
     parser.add_argument("--duration", type=float, help="stop after this many seconds")
+    parser.add_argument("--record", metavar="DIR", help="also start bag_recorder, recording every "
+                        "topic into the new bag directory DIR")
     parser.add_argument("ros_args", nargs="*", help="further --ros-args for every node (after --)")
     args, unknown = parser.parse_known_args(argv)
     if "--ros-args" in unknown:   # `arm_bringup --ros-args ...` as a ros2 run user would type
@@ -132,7 +137,11 @@ def main(argv=None):
         ros_args = ["-p", f"robot:={os.path.abspath(args.robot)}"] + ros_args
     if args.params_file:
         ros_args = ["--params-file", os.path.abspath(args.params_file)] + ros_args
-    bringup = Bringup(nodes, ros_args)
+    node_args = {}
+    if args.record:
+        nodes = [n for n in nodes if n != "bag_recorder"] + ["bag_recorder"]
+        node_args["bag_recorder"] = ["-p", f"output:={os.path.abspath(args.record)}"]
+    bringup = Bringup(nodes, ros_args, node_args=node_args)
     signal.signal(signal.SIGINT, bringup.request_stop)
     signal.signal(signal.SIGTERM, bringup.request_stop)
     try:

@@ -147,8 +147,9 @@ class BagWriter:
         return too_big or too_long
 
     def flush_if_due(self):
+        """Write out the open chunk if it is older than flush_period (a no-op once closed)."""
         now = time.monotonic()
-        if now - self.last_flush >= self.flush_period:
+        if self.file is not None and now - self.last_flush >= self.flush_period:
             self.last_flush = now
             self.file.mcap.flush()
 

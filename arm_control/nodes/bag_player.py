@@ -1,0 +1,210 @@
+"""bag_player: play an MCAP bag (directory or single .mcap) back onto ROS (node ``bag_player``).
+
+Publishes the recorded bytes with each topic's recorded QoS (reliable / transient local only if
+every recorded publisher offered it), on the original timing scaled by `rate`, from
+`start_offset` s into the bag, once or in a `loop`; `topics` selects, `remap` renames
+('/from:=/to'); `clock` publishes /clock (rosgraph_msgs/Clock) at `clock_rate`. ``~/pause``,
+``~/resume``, ``~/step`` (std_srvs/Trigger) control it; a progress line reports what was sent.
+Scheduling is arm_control.bag.playback (pure); the publishing runs in its own thread so the
+services stay responsive. `timing_report` writes publish-time errors for the benchmark.
+"""
+import json
+import threading
+import time
+
+import numpy as np
+import rclpy
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from std_srvs.srv import Trigger
+
+from arm_control.bag.definitions import UnknownTypeError
+from arm_control.bag.metadata import BagError
+from arm_control.bag.playback import PlaybackClock
+from arm_control.bag.reader import BagReader
+from arm_control.nodes.bag_common import compatible_qos, message_class
+from arm_kinematics.nodes.ros_common import declare, run_node
+
+
+def parse_remaps(entries):
+    remaps = {}
+    for entry in entries:
+        source, sep, target = entry.partition(":=")
+        if not sep or not source.startswith("/") or not target.startswith("/"):
+            raise ValueError(f"parameter 'remap': {entry!r} is not of the form '/from:=/to'")
+        remaps[source] = target
+    return remaps
+
+
+class BagPlayer(Node):
+    def __init__(self):
+        super().__init__("bag_player")
+        path = declare(self, "bag", "", "Bag directory or .mcap file to play", read_only=True)
+        self.rate = declare(self, "rate", 1.0, "Playback speed factor", "", 0.001, 1000.0, read_only=True)
+        self.loop = declare(self, "loop", False, "Start again at the end", read_only=True)
+        clock = declare(self, "clock", False, "Publish /clock with the bag time", read_only=True)
+        clock_rate = declare(self, "clock_rate", 100.0, "Rate of /clock", "Hz", 1.0, 1000.0, read_only=True)
+        topics = declare(self, "topics", [""], "Topics to play; [''] = all", read_only=True)
+        remaps = declare(self, "remap", [""], "Topic renames '/from:=/to'", read_only=True)
+        self.start_offset = declare(self, "start_offset", 0.0, "Start this far into the bag", "s",
+                                    0.0, 1e9, read_only=True)
+        self.delay = declare(self, "delay", 0.0, "Wait this long after start-up before playing "
+                             "(lets subscribers match)", "s", 0.0, 3600.0, read_only=True)
+        start_paused = declare(self, "start_paused", False, "Start paused (use ~/resume or ~/step)",
+                               read_only=True)
+        progress_period = declare(self, "progress_period", 1.0, "Progress line period; 0 = none",
+                                  "s", 0.0, 3600.0, read_only=True)
+        self.timing_report = declare(self, "timing_report", "", "Write publish-time errors (JSON) "
+                                     "to this file at the end; '' = no file", read_only=True)
+        if not path:
+            raise ValueError("parameter 'bag' is required: a bag directory or an .mcap file")
+        self.reader = BagReader(path)          # BagError names the file
+        remap = parse_remaps([r for r in remaps if r])
+        wanted = {t for t in topics if t}
+        unknown = wanted - set(self.reader.channels)
+        if unknown:
+            raise ValueError(f"parameter 'topics': {', '.join(sorted(unknown))} not in the bag "
+                             f"(it has {', '.join(sorted(self.reader.channels))})")
+        self.publishers_by_topic = {}
+        for topic, channel in sorted(self.reader.channels.items()):
+            if wanted and topic not in wanted:
+                continue
+            try:
+                msg_type = message_class(channel.type)
+            except UnknownTypeError as e:
+                self.get_logger().error(f"not playing {topic}: {e}")
+                continue
+            qos = compatible_qos(channel.offered_qos_profiles)
+            self.publishers_by_topic[topic] = self.create_publisher(msg_type, remap.get(topic, topic), qos)
+        if not self.publishers_by_topic:
+            raise ValueError(f"{path}: no topic of the bag can be played")
+        self.clock_pub = self.create_publisher(Clock, "/clock", 10) if clock else None
+        self.schedule = PlaybackClock(self.reader.start_ns, self.rate, self.start_offset)
+        if start_paused:
+            self.schedule.pause()
+        self.sent = 0
+        self.playing = False                     # /clock runs only while the bag plays
+        self.errors_s = []
+        self.stopping = threading.Event()
+        for name, handler in (("pause", self.on_pause), ("resume", self.on_resume), ("step", self.on_step)):
+            self.create_service(Trigger, f"~/{name}", handler)
+        if clock:
+            self.create_timer(1.0 / clock_rate, self.publish_clock)
+        if progress_period > 0:
+            self.create_timer(progress_period, self.progress)
+        self.thread = threading.Thread(target=self.play, daemon=True)
+        self.thread.start()
+
+    # ---- playing -------------------------------------------------------------------------------
+    def play(self):
+        time.sleep(self.delay)
+        topics = list(self.publishers_by_topic)
+        start_ns = self.schedule.origin_ns
+        if not self.schedule.paused:
+            self.schedule.restart(start_ns)      # the delay is not part of the schedule
+        self.playing = True
+        while not self.stopping.is_set():
+            for topic, data, log_ns, _ in self.reader.messages(topics=topics, start_ns=start_ns):
+                how = self._wait_for(log_ns)
+                if how is None:
+                    return
+                self.publishers_by_topic[topic].publish(data)
+                if how == "scheduled":         # a stepped message has no schedule to miss
+                    self.errors_s.append(time.monotonic() - self.schedule.due(log_ns))
+                self.sent += 1
+            if not self.loop:
+                break
+            start_ns = self.reader.start_ns
+            self.schedule.restart(start_ns)
+        self.finish()
+
+    def _wait_for(self, log_ns):
+        """Block until the message is due ('scheduled') or stepped ('stepped'); None when the
+        player is stopping."""
+        while not self.stopping.is_set():
+            if self.schedule.paused:
+                if self.schedule.take_step(log_ns):
+                    return "stepped"
+                time.sleep(0.005)
+                continue
+            if self.schedule.wait_until(self.schedule.due(log_ns), self.stopping.is_set):
+                return "scheduled"
+        return None
+
+    def finish(self):
+        self.playing = False
+        p50, p99 = self.timing()
+        print(f"[bag_player] played {self.sent} messages; timing error p50 {p50 * 1e3:.3f} ms, "
+              f"p99 {p99 * 1e3:.3f} ms", flush=True)
+        if self.timing_report:
+            with open(self.timing_report, "w") as f:
+                json.dump({"sent": self.sent, "p50_s": p50, "p99_s": p99,
+                           "errors_s": self.errors_s}, f)
+        # let reliable subscribers take the last messages before the process ends
+        time.sleep(0.5)
+        rclpy.try_shutdown(context=self.context)
+
+    def timing(self):
+        if not self.errors_s:
+            return 0.0, 0.0
+        a = np.asarray(self.errors_s)
+        return float(np.percentile(a, 50)), float(np.percentile(a, 99))
+
+    def publish_clock(self):
+        if not self.playing:
+            return
+        msg = Clock()
+        sec, nsec = divmod(self.schedule.bag_time_ns(), 1_000_000_000)
+        msg.clock.sec, msg.clock.nanosec = sec, nsec
+        self.clock_pub.publish(msg)
+
+    def progress(self):
+        p50, p99 = self.timing()
+        state = "paused" if self.schedule.paused else "playing"
+        elapsed = (self.schedule.bag_time_ns() - self.reader.start_ns) * 1e-9
+        self.get_logger().info(f"{state}: {self.sent} messages sent, bag time {elapsed:.2f} s of "
+                               f"{(self.reader.end_ns - self.reader.start_ns) * 1e-9:.2f} s, timing "
+                               f"error p50 {p50 * 1e3:.3f} ms p99 {p99 * 1e3:.3f} ms")
+
+    # ---- services ------------------------------------------------------------------------------
+    def on_pause(self, request, response):
+        self.schedule.pause()
+        response.success, response.message = True, f"paused after {self.sent} messages"
+        return response
+
+    def on_resume(self, request, response):
+        self.schedule.resume()
+        response.success, response.message = True, f"resumed after {self.sent} messages"
+        return response
+
+    def on_step(self, request, response):
+        if not self.schedule.paused:
+            response.success, response.message = False, "not paused: ~/pause first"
+            return response
+        before = self.sent
+        self.schedule.step()
+        deadline = time.monotonic() + 1.0
+        while self.sent == before and time.monotonic() < deadline and self.thread.is_alive():
+            time.sleep(0.001)
+        response.success = self.sent > before
+        response.message = f"{self.sent} messages sent" if response.success else "nothing left to play"
+        return response
+
+    def destroy_node(self):
+        self.stopping.set()
+        if self.thread.is_alive() and self.thread is not threading.current_thread():
+            self.thread.join(timeout=2.0)
+        self.reader.close()
+        super().destroy_node()
+
+
+def main(args=None):
+    try:
+        run_node(BagPlayer, args)
+    except BagError as e:               # missing, truncated or foreign file
+        print(f"[bag_player] cannot start: {e}", flush=True)
+        raise SystemExit(2) from None
+
+
+if __name__ == "__main__":
+    main()

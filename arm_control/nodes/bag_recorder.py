@@ -1,0 +1,170 @@
+"""bag_recorder: record topics into an MCAP bag in rosbag2 Jazzy's layout (node ``bag_recorder``).
+
+Subscribes every topic (or those of `topics`; minus the `exclude` regex), including topics that
+appear later, with a QoS compatible with all its publishers (reliable and transient-local ones
+such as /robot_description and /tf_static get what they offer), and stores the serialized bytes
+as received: log time = the DDS receive time, publish time = the source timestamp. ``~/stop``
+(std_srvs/Trigger), SIGINT and SIGTERM end it with a complete, indexed bag. The bag format is
+arm_control.bag (pure); this node only subscribes and hands bytes over.
+"""
+import re
+import time
+
+import rclpy
+from rclpy.node import Node
+from std_srvs.srv import Trigger
+
+from arm_control.bag.definitions import UnknownTypeError
+from arm_control.bag.metadata import BagError
+from arm_control.bag.writer import COMPRESSION, BagWriter
+from arm_control.nodes.bag_common import compatible_qos, message_class, offered_qos
+from arm_kinematics.nodes.ros_common import declare, run_node
+
+# Never recorded: they describe the graph, not the robot (as rosbag2 excludes /rosout... by
+# default only with --exclude; here they would double every run's size for nothing).
+DEFAULT_EXCLUDE = r"^/(rosout|parameter_events)$"
+
+
+class BagRecorder(Node):
+    def __init__(self):
+        super().__init__("bag_recorder")
+        output = declare(self, "output", "", "Bag directory to create (must not exist); empty = "
+                         "bag_<UTC date-time> in the working directory", read_only=True)
+        topics = declare(self, "topics", [""], "Topics to record; [''] = every topic, also those "
+                         "appearing later", read_only=True)
+        exclude = declare(self, "exclude", DEFAULT_EXCLUDE, "Regular expression of topics not to "
+                          "record ('' = none)", read_only=True)
+        compression = declare(self, "compression", "none", "Chunk compression of the MCAP file",
+                              choices=tuple(COMPRESSION), read_only=True)
+        max_size = declare(self, "max_bag_size", 0, "Start a new file after this size; 0 = never",
+                           "bytes", 0, 2**62, read_only=True)
+        max_duration = declare(self, "max_bag_duration", 0.0, "Start a new file after this much "
+                               "recorded time; 0 = never", "s", 0.0, 1e9, read_only=True)
+        self.discovery_period = declare(self, "discovery_period", 0.5, "How often new topics are "
+                                        "looked for", "s", 0.01, 60.0, read_only=True)
+        progress_period = declare(self, "progress_period", 1.0, "Progress line period; 0 = none",
+                                  "s", 0.0, 3600.0, read_only=True)
+        self.drain = declare(self, "drain", True, "Take every queued message of a topic per wake-up "
+                             "(fewer executor round trips at high rates)", read_only=True)
+        self.wanted = {t for t in topics if t}
+        try:
+            self.exclude = re.compile(exclude) if exclude else None
+        except re.error as e:
+            raise ValueError(f"parameter 'exclude' is not a regular expression: {e}") from None
+        output = output or time.strftime("bag_%Y_%m_%d-%H_%M_%S", time.gmtime())
+        self.writer = BagWriter(output, compression, max_size, max_duration)   # BagError: exit 2
+        self.subscriptions_by_topic = {}
+        self.refused = set()
+        self.stopped = False
+        self.started = time.monotonic()
+        self.last_progress = (self.started, 0)
+        self.create_service(Trigger, "~/stop", self.on_stop)
+        self.create_timer(self.discovery_period, self.discover)
+        self.create_timer(0.1, self.writer.flush_if_due)   # chunks get to disk when idle too
+        if progress_period > 0:
+            self.create_timer(progress_period, self.progress)
+        self.get_logger().info(f"recording to {self.writer.directory} "
+                               f"({'all topics' if not self.wanted else ', '.join(sorted(self.wanted))})")
+        self.discover()
+
+    # ---- discovery ----------------------------------------------------------------------------
+    def discover(self):
+        if self.stopped:
+            return
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self.subscriptions_by_topic or topic in self.refused:
+                continue
+            if self.wanted and topic not in self.wanted:
+                continue
+            if not self.wanted and self.exclude is not None and self.exclude.search(topic):
+                continue
+            self.subscribe(topic, types)
+
+    def subscribe(self, topic, types):
+        if len(types) > 1:
+            self.get_logger().warn(f"{topic} has several types ({', '.join(types)}); recording {types[0]}")
+        type_name = types[0]
+        infos = [i for i in self.get_publishers_info_by_topic(topic) if i.topic_type == type_name]
+        if not infos:
+            return                          # only subscribers so far: wait for a publisher
+        offered = [offered_qos(i.qos_profile) for i in infos]
+        hashes = {str(i.topic_type_hash) for i in infos} - {"INVALID"}
+        try:
+            msg_type = message_class(type_name)
+            self.writer.add_topic(topic, type_name, offered, min(hashes) if hashes else None)
+        except UnknownTypeError as e:
+            self.refused.add(topic)
+            self.get_logger().error(f"not recording {topic}: {e}")
+            return
+        holder = []
+        sub = self.create_subscription(msg_type, topic, self._make_callback(topic, holder),
+                                       compatible_qos(offered), raw=True)
+        holder.append(sub)
+        self.subscriptions_by_topic[topic] = sub
+        self.get_logger().info(f"recording {topic} [{type_name}] "
+                               f"({offered[0].reliability}, {offered[0].durability})")
+
+    def _make_callback(self, topic, holder):
+        """The subscription callback; with `drain` it also takes what else is queued, which saves
+        the executor's wait-set round trip per message (the cost that bounds rclpy's rate)."""
+        write = self.writer.write
+
+        def on_message(data, info):
+            if self.stopped:
+                return
+            write(topic, data, info["received_timestamp"], info["source_timestamp"])
+            if self.drain:
+                handle, msg_type = holder[0].handle, holder[0].msg_type
+                while True:
+                    with handle:
+                        taken = handle.take_message(msg_type, True)
+                    if taken is None:
+                        return
+                    data, info = taken
+                    write(topic, data, info["received_timestamp"], info["source_timestamp"])
+        return on_message
+
+    # ---- progress and stopping ----------------------------------------------------------------
+    def progress(self):
+        now, count = time.monotonic(), self.writer.message_count
+        t0, c0 = self.last_progress
+        self.last_progress = (now, count)
+        self.get_logger().info(f"recorded {count} messages, {self.writer.bytes_written() / 1e6:.2f} MB, "
+                               f"{(count - c0) / max(now - t0, 1e-9):.0f} msg/s, "
+                               f"{len(self.subscriptions_by_topic)} topics")
+
+    def finish(self):
+        """Close the bag once: complete, indexed file and metadata.yaml."""
+        if self.stopped:
+            return
+        self.stopped = True
+        for sub in self.subscriptions_by_topic.values():
+            self.destroy_subscription(sub)
+        self.writer.close()
+        # print, not the logger: at SIGINT the context (and /rosout) is already gone
+        print(f"[bag_recorder] bag complete: {self.writer.directory}, {self.writer.message_count} "
+              f"messages in {len(self.writer.files)} file(s)", flush=True)
+
+    def on_stop(self, request, response):
+        self.finish()
+        response.success = True
+        response.message = f"{self.writer.message_count} messages in {self.writer.directory}"
+        # answer first, then end the process
+        self.create_timer(1.0, lambda: rclpy.try_shutdown(context=self.context))
+        return response
+
+    def destroy_node(self):
+        self.finish()
+        super().destroy_node()
+
+
+def main(args=None):
+    try:
+        run_node(BagRecorder, args)
+    except BagError as e:               # output exists or cannot be created
+        print(f"[bag_recorder] cannot start: {e}", flush=True)
+        raise SystemExit(2) from None
+
+
+if __name__ == "__main__":
+    main()

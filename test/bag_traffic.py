@@ -1,0 +1,99 @@
+"""Test and benchmark traffic for the bag recorder: suite topics at set rates, every message
+numbered, the counts written to a JSON file at the end. Run as its own process:
+
+    python test/bag_traffic.py --duration 3 --report sent.json [--joint-rate 1000] [--scale 1]
+
+Each message carries its sequence number (header.stamp.sec = 0, nanosec = seq, or the data of
+a String), so a reader can check count, order and duplicates. /robot_description is published
+once, reliable + transient local (a late recorder must still get it), before the timed part.
+"""
+import argparse
+import json
+import time
+
+import rclpy
+from geometry_msgs.msg import PoseArray, PoseStamped, TwistStamped, WrenchStamped
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+
+RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+BEST_EFFORT = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+JOINTS = [f"joint_{i}" for i in range(1, 7)]
+
+
+def joint_state(seq):
+    m = JointState(name=JOINTS, position=[0.001 * seq + i for i in range(6)], velocity=[0.0] * 6,
+                   effort=[0.0] * 6)
+    m.header.stamp.nanosec = seq
+    return m
+
+
+def stamped(cls):
+    def make(seq):
+        m = cls()
+        m.header.stamp.nanosec = seq
+        m.header.frame_id = "base_link"
+        return m
+    return make
+
+
+# topic: (type, factory, rate relative to the joint rate, QoS)
+TOPICS = {
+    "/joint_states": (JointState, joint_state, 1.0, RELIABLE),
+    "/ft_sensor/wrench": (WrenchStamped, stamped(WrenchStamped), 0.5, RELIABLE),
+    "/joint_commands": (JointState, joint_state, 0.25, RELIABLE),
+    "/tool_pose": (PoseStamped, stamped(PoseStamped), 0.1, RELIABLE),
+    "/tool_twist": (TwistStamped, stamped(TwistStamped), 0.1, BEST_EFFORT),
+    "/link_poses": (PoseArray, stamped(PoseArray), 0.05, RELIABLE),
+}
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--duration", type=float, default=3.0, help="s of timed traffic")
+    p.add_argument("--joint-rate", type=float, default=1000.0, help="Hz of /joint_states")
+    p.add_argument("--topics", default=",".join(TOPICS), help="comma-separated subset")
+    p.add_argument("--wait", type=float, default=0.0, help="s to wait for a subscriber per topic")
+    p.add_argument("--report", required=True, help="JSON file for the counts sent")
+    a = p.parse_args()
+    rclpy.init()
+    node = rclpy.create_node("bag_traffic")
+    latched = node.create_publisher(String, "/robot_description", LATCHED)
+    latched.publish(String(data="<robot name='test'/>"))
+    chosen = [t for t in a.topics.split(",") if t]
+    pubs = {t: node.create_publisher(TOPICS[t][0], t, TOPICS[t][3]) for t in chosen}
+    deadline = time.monotonic() + a.wait
+    while a.wait and time.monotonic() < deadline and any(
+            p.get_subscription_count() == 0 for p in pubs.values()):
+        time.sleep(0.05)
+    sent = {t: 0 for t in chosen}
+    # a message of topic t is due when its accumulated share of the joint rate reaches 1
+    start = time.monotonic()
+    tick = 0
+    period = 1.0 / a.joint_rate
+    total_ticks = int(a.duration * a.joint_rate)
+    while tick < total_ticks:
+        due = start + tick * period
+        now = time.monotonic()
+        if due > now:
+            time.sleep(due - now)
+        for t in chosen:
+            share = TOPICS[t][2]
+            if int((tick + 1) * share) > int(tick * share):
+                pubs[t].publish(TOPICS[t][1](sent[t]))
+                sent[t] += 1
+        tick += 1
+    elapsed = time.monotonic() - start
+    sent["/robot_description"] = 1
+    time.sleep(1.0)     # reliable delivery of the tail before the writers go away
+    with open(a.report, "w") as f:
+        json.dump({"sent": sent, "elapsed_s": elapsed}, f)
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,198 @@
+"""bag_recorder and bag_player as real processes on real DDS; bags read back with rosbags.
+
+Traffic comes from test/bag_traffic.py (its own process; every message numbered; the counts it
+sent written to a file), so "no loss" is a count and an order check, not a guess.
+"""
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import yaml
+from bag_helpers import TYPESTORE, decode_each_channel_alone, joint_state_cdr, read_with_rosbags, seqs
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+from arm_control.bag import BagWriter, OfferedQoS
+
+HERE = pathlib.Path(__file__).resolve().parent
+TRAFFIC = str(HERE / "bag_traffic.py")
+ARM_BAG = os.path.join(os.path.dirname(sys.executable), "arm-bag")
+
+
+def start_recorder(ros, output, **params):
+    return ros.start("bag_recorder", {"output": str(output), "discovery_period": 0.2, **params})
+
+
+def run_traffic(ros, tmp_path, duration, joint_rate=1000.0, topics=None, timeout=90.0):
+    """Start the traffic process (it waits for the recorder's subscriptions), wait for its end,
+    return what it sent."""
+    report = tmp_path / f"sent-{len(ros.processes)}.json"
+    args = [TRAFFIC, "--duration", str(duration), "--joint-rate", str(joint_rate), "--wait", "30",
+            "--report", str(report)] + (["--topics", ",".join(topics)] if topics else [])
+    proc = ros.start("python", args=args)
+    assert proc.popen.wait(timeout=timeout) == 0, proc.log()
+    ros.processes.remove(proc)     # it ended as planned: the harness must not count it as died
+    return json.loads(report.read_text())["sent"]
+
+
+def stop(proc, sig=signal.SIGINT, timeout=30.0):
+    proc.popen.send_signal(sig)
+    return proc.popen.wait(timeout=timeout)
+
+
+def assert_every_message_recorded(bag, sent):
+    messages, connections = read_with_rosbags(bag)
+    assert {t: len(v) for t, v in messages.items()} == sent
+    for topic, items in messages.items():
+        if topic != "/robot_description":
+            assert seqs(items) == list(range(sent[topic])), f"{topic}: order or duplicates"
+    return messages, connections
+
+
+def test_record_all_topics_no_loss_then_sigint(ros, tmp_path):
+    # /joint_states at 1 kHz plus six other suite topics, discovered after the recorder started;
+    # /robot_description (reliable, transient local) was published before the subscription.
+    rec = start_recorder(ros, tmp_path / "bag")
+    sent = run_traffic(ros, tmp_path, duration=3.0)
+    time.sleep(1.0)
+    assert stop(rec) == 0, rec.log()
+    messages, connections = assert_every_message_recorded(tmp_path / "bag", sent)
+    assert messages["/robot_description"][0][1].data == "<robot name='test'/>"
+    counts = decode_each_channel_alone(tmp_path / "bag" / "bag_0.mcap")
+    assert counts == sent
+    info = yaml.safe_load((tmp_path / "bag" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    topics = {t["topic_metadata"]["name"]: t["topic_metadata"] for t in info["topics_with_message_count"]}
+    assert topics["/robot_description"]["offered_qos_profiles"][0]["durability"] == "transient_local"
+    assert topics["/tool_twist"]["offered_qos_profiles"][0]["reliability"] == "best_effort"
+    assert topics["/joint_states"]["offered_qos_profiles"][0]["reliability"] == "reliable"
+    for name, t in topics.items():     # the publisher's hash = the hash rosbags computes itself
+        assert t["type_description_hash"] == TYPESTORE.hash_rihs01(t["type"]), name
+    # receive time is the log time, the source timestamp the publish time (<= receive time)
+    with open(tmp_path / "bag" / "bag_0.mcap", "rb") as f:
+        from mcap.reader import make_reader
+        lags = [m.log_time - m.publish_time for _, _, m in make_reader(f).iter_messages()]
+    assert min(lags) >= 0 and np.median(lags) < 50e6
+    assert "msg/s" in rec.log() and "bag complete" in rec.log()
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM])
+def test_sigterm_leaves_a_complete_bag(ros, tmp_path, sig):
+    rec = start_recorder(ros, tmp_path / "bag", compression="zstd")
+    sent = run_traffic(ros, tmp_path, duration=1.0, topics=["/joint_states", "/tool_pose"])
+    assert stop(rec, sig) == 0, rec.log()
+    assert_every_message_recorded(tmp_path / "bag", sent)
+
+
+def test_sigkill_then_recover_keeps_every_complete_chunk(ros, tmp_path):
+    rec = start_recorder(ros, tmp_path / "bag")
+    sent = run_traffic(ros, tmp_path, duration=2.0, topics=["/joint_states", "/ft_sensor/wrench"])
+    time.sleep(1.5)              # > the writer's flush period: every message is in a complete chunk
+    os.killpg(rec.popen.pid, signal.SIGKILL)
+    rec.popen.wait()
+    bag = tmp_path / "bag"
+    assert not (bag / "metadata.yaml").exists()
+    probe = subprocess.run([ARM_BAG, "info", str(bag)], capture_output=True, text=True)
+    assert probe.returncode == 1 and "truncated" in probe.stderr and "recover" in probe.stderr
+    result = subprocess.run([ARM_BAG, "recover", str(bag), "--json"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    [report] = json.loads(result.stdout)
+    assert report["repaired"] and report["messages_kept"] == sum(sent.values())   # lost: 0
+    assert_every_message_recorded(bag, sent)
+    assert (bag / "bag_0.mcap.damaged").exists()
+
+
+def test_stop_service_ends_with_a_complete_bag(ros, tmp_path):
+    rec = start_recorder(ros, tmp_path / "bag")
+    sent = run_traffic(ros, tmp_path, duration=0.5, topics=["/joint_states"])
+    response = ros.call(ros.node.create_client(Trigger, "/bag_recorder/stop"), Trigger.Request())
+    assert response.success and str(sent["/joint_states"] + 1) in response.message
+    assert rec.popen.wait(timeout=20) == 0
+    assert_every_message_recorded(tmp_path / "bag", sent)
+
+
+def test_record_play_record_same_messages_order_and_timing(ros, tmp_path):
+    rec1 = start_recorder(ros, tmp_path / "first")
+    run_traffic(ros, tmp_path, duration=2.0, joint_rate=200.0)
+    assert stop(rec1) == 0
+    rec2 = start_recorder(ros, tmp_path / "second")
+    player = ros.start("bag_player", {"bag": str(tmp_path / "first"), "delay": 3.0})
+    assert player.popen.wait(timeout=60) == 0, player.log()
+    time.sleep(0.5)
+    assert stop(rec2) == 0
+    first, _ = read_with_rosbags(tmp_path / "first")
+    second, _ = read_with_rosbags(tmp_path / "second")
+    assert set(first) == set(second)
+    for topic in first:       # same bytes, same order, on every topic
+        assert [raw for _, _, raw in second[topic]] == [raw for _, _, raw in first[topic]], topic
+    # relative timing: the second recording's log times against the first's, all topics merged
+    timed = sorted(set(first) - {"/robot_description"})
+    t1 = np.array([t for topic in timed for t, _, _ in first[topic]])
+    t2 = np.array([t for topic in timed for t, _, _ in second[topic]])
+    error_ms = np.abs((t2 - t1) - np.median(t2 - t1)) / 1e6
+    p50, p99 = np.percentile(error_ms, [50, 99])
+    print(f"record-play-record timing error: p50 {p50:.3f} ms, p99 {p99:.3f} ms, "
+          f"max {error_ms.max():.3f} ms")
+    # stated tolerance (2-core shared machine, load included): p50 <= 5 ms, p99 <= 50 ms
+    assert p50 <= 5.0 and p99 <= 50.0
+
+
+def spin_for(ros, seconds, until=lambda: False):
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline and not until():
+        ros.executor.spin_once(timeout_sec=0.01)
+
+
+def timed_bag(path, n=100, dt_ns=10_000_000):
+    with BagWriter(str(path)) as w:
+        w.add_topic("/joint_states", "sensor_msgs/msg/JointState", [OfferedQoS(reliability="reliable")])
+        w.add_topic("/other", "sensor_msgs/msg/JointState", [OfferedQoS(reliability="reliable")])
+        for i in range(n):
+            w.write("/joint_states", joint_state_cdr(i), 10**18 + i * dt_ns)
+            w.write("/other", joint_state_cdr(i), 10**18 + i * dt_ns + 1)
+    return path
+
+
+def test_player_rate_offset_selection_remap_and_clock(ros, tmp_path):
+    from rosgraph_msgs.msg import Clock
+    bag = timed_bag(tmp_path / "b")
+    got, clocks = [], []
+    ros.node.create_subscription(JointState, "/replay/joint_states",
+                                 lambda m: got.append((time.monotonic(), m.header.stamp.nanosec)), 1000)
+    ros.node.create_subscription(JointState, "/other", lambda m: got.append((0.0, -1)), 1000)
+    ros.node.create_subscription(Clock, "/clock",
+                                 lambda m: clocks.append(m.clock.sec * 10**9 + m.clock.nanosec), 10)
+    player = ros.start("bag_player", {"bag": str(bag / "b_0.mcap"), "rate": 2.0, "start_offset": 0.5,
+                                      "topics": ["/joint_states"], "clock": True, "delay": 3.0,
+                                      "remap": "['/joint_states:=/replay/joint_states']"})   # quoted YAML
+    spin_for(ros, 40, until=lambda: player.popen.poll() is not None and len(got) >= 50)
+    spin_for(ros, 0.5)
+    assert player.popen.wait(timeout=10) == 0, player.log()
+    assert [s for _, s in got] == list(range(50, 100))       # offset 0.5 s = 50 messages skipped
+    spacing_ms = np.median(np.diff([t for t, _ in got])) * 1e3
+    assert 3.0 < spacing_ms < 7.0                             # 10 ms of bag at rate 2
+    assert clocks and 10**18 + 4 * 10**8 <= min(clocks) and max(clocks) <= 10**18 + 11 * 10**8
+
+
+def test_player_pause_step_resume(ros, tmp_path):
+    bag = timed_bag(tmp_path / "b", n=20)
+    got = []
+    ros.node.create_subscription(JointState, "/joint_states",
+                                 lambda m: got.append(m.header.stamp.nanosec), 1000)
+    player = ros.start("bag_player", {"bag": str(bag), "start_paused": True, "topics": ["/joint_states"]})
+    ros.spin_until(lambda: ros.node.count_publishers("/joint_states") > 0, 30, "the player's publisher")
+    step = ros.node.create_client(Trigger, "/bag_player/step")
+    for _ in range(3):
+        assert ros.call(step, Trigger.Request(), timeout=30, resend_after=30).success
+    spin_for(ros, 1.0)
+    assert got == [0, 1, 2]
+    assert ros.call(ros.node.create_client(Trigger, "/bag_player/resume"), Trigger.Request(),
+                    timeout=30, resend_after=30).success
+    spin_for(ros, 20, until=lambda: len(got) == 20)
+    assert got == list(range(20))
+    assert player.popen.wait(timeout=10) == 0
