@@ -1,6 +1,8 @@
 """Helpers of the bag tests: messages serialized with rosbags (an independent CDR writer), and
 bags read back with rosbags' AnyReader (an independent reader of rosbag2 directories)."""
+import json
 import pathlib
+import signal
 
 import numpy as np
 from mcap.reader import make_reader
@@ -8,6 +10,7 @@ from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import Stores, get_typestore
 
+TRAFFIC = str(pathlib.Path(__file__).resolve().parent / "bag_traffic.py")
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 JOINT_STATE = "sensor_msgs/msg/JointState"
 
@@ -48,3 +51,24 @@ def decode_each_channel_alone(mcap_path):
 
 def seqs(messages):
     return [m.header.stamp.nanosec if hasattr(m, "header") else m.data for _, m, _ in messages]
+
+
+def start_recorder(ros, output, **params):
+    return ros.start("bag_recorder", {"output": str(output), "discovery_period": 0.2, **params})
+
+
+def run_traffic(ros, tmp_path, duration, joint_rate=1000.0, topics=None, timeout=90.0, wait=30.0):
+    """Start the traffic process (it waits for the recorder's subscriptions), wait for its end,
+    return what it sent."""
+    report = tmp_path / f"sent-{len(ros.processes)}.json"
+    args = [TRAFFIC, "--duration", str(duration), "--joint-rate", str(joint_rate), "--wait", str(wait),
+            "--report", str(report)] + (["--topics", ",".join(topics)] if topics else [])
+    proc = ros.start("python", args=args)
+    assert proc.popen.wait(timeout=timeout) == 0, proc.log()
+    ros.processes.remove(proc)     # it ended as planned: the harness must not count it as died
+    return json.loads(report.read_text())["sent"]
+
+
+def stop(proc, sig=signal.SIGINT, timeout=30.0):
+    proc.popen.send_signal(sig)
+    return proc.popen.wait(timeout=timeout)

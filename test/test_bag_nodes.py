@@ -5,45 +5,29 @@ sent written to a file), so "no loss" is a count and an order check, not a guess
 """
 import json
 import os
-import pathlib
 import signal
 import subprocess
 import sys
 import time
 
 import numpy as np
-import pytest
 import yaml
-from bag_helpers import TYPESTORE, decode_each_channel_alone, joint_state_cdr, read_with_rosbags, seqs
+from bag_helpers import (
+    TYPESTORE,
+    decode_each_channel_alone,
+    joint_state_cdr,
+    read_with_rosbags,
+    run_traffic,
+    seqs,
+    start_recorder,
+    stop,
+)
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from arm_control.bag import BagWriter, OfferedQoS
 
-HERE = pathlib.Path(__file__).resolve().parent
-TRAFFIC = str(HERE / "bag_traffic.py")
 ARM_BAG = os.path.join(os.path.dirname(sys.executable), "arm-bag")
-
-
-def start_recorder(ros, output, **params):
-    return ros.start("bag_recorder", {"output": str(output), "discovery_period": 0.2, **params})
-
-
-def run_traffic(ros, tmp_path, duration, joint_rate=1000.0, topics=None, timeout=90.0):
-    """Start the traffic process (it waits for the recorder's subscriptions), wait for its end,
-    return what it sent."""
-    report = tmp_path / f"sent-{len(ros.processes)}.json"
-    args = [TRAFFIC, "--duration", str(duration), "--joint-rate", str(joint_rate), "--wait", "30",
-            "--report", str(report)] + (["--topics", ",".join(topics)] if topics else [])
-    proc = ros.start("python", args=args)
-    assert proc.popen.wait(timeout=timeout) == 0, proc.log()
-    ros.processes.remove(proc)     # it ended as planned: the harness must not count it as died
-    return json.loads(report.read_text())["sent"]
-
-
-def stop(proc, sig=signal.SIGINT, timeout=30.0):
-    proc.popen.send_signal(sig)
-    return proc.popen.wait(timeout=timeout)
 
 
 def assert_every_message_recorded(bag, sent):
@@ -81,11 +65,10 @@ def test_record_all_topics_no_loss_then_sigint(ros, tmp_path):
     assert "msg/s" in rec.log() and "bag complete" in rec.log()
 
 
-@pytest.mark.parametrize("sig", [signal.SIGTERM])
-def test_sigterm_leaves_a_complete_bag(ros, tmp_path, sig):
+def test_sigterm_leaves_a_complete_bag(ros, tmp_path):
     rec = start_recorder(ros, tmp_path / "bag", compression="zstd")
     sent = run_traffic(ros, tmp_path, duration=1.0, topics=["/joint_states", "/tool_pose"])
-    assert stop(rec, sig) == 0, rec.log()
+    assert stop(rec, signal.SIGTERM) == 0, rec.log()
     assert_every_message_recorded(tmp_path / "bag", sent)
 
 
