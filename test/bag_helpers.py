@@ -50,7 +50,8 @@ def decode_each_channel_alone(mcap_path):
 
 
 def seqs(messages):
-    return [m.header.stamp.nanosec if hasattr(m, "header") else m.data for _, m, _ in messages]
+    """Sequence numbers bag_traffic.py put into header.stamp.nanosec (a Header's own stamp)."""
+    return [(m.header.stamp if hasattr(m, "header") else m.stamp).nanosec for _, m, _ in messages]
 
 
 def start_recorder(ros, output, **params):

@@ -66,7 +66,8 @@ def test_record_all_topics_no_loss_then_sigint(ros, tmp_path):
 
 
 def test_sigterm_leaves_a_complete_bag(ros, tmp_path):
-    rec = start_recorder(ros, tmp_path / "bag", compression="zstd")
+    # also the in-process writer (writer_process false), the other recording path
+    rec = start_recorder(ros, tmp_path / "bag", compression="zstd", writer_process=False)
     sent = run_traffic(ros, tmp_path, duration=1.0, topics=["/joint_states", "/tool_pose"])
     assert stop(rec, signal.SIGTERM) == 0, rec.log()
     assert_every_message_recorded(tmp_path / "bag", sent)

@@ -93,6 +93,7 @@ class BagWriter:
         self.chunk_size = chunk_size
         self.flush_period = flush_period
         self.topics = {}          # name -> TopicInfo
+        self.payload_bytes = 0    # serialized message bytes written (progress figure)
         self.files = []           # FileInfo of closed files
         self.file = None
         self.last_flush = time.monotonic()
@@ -136,6 +137,7 @@ class BagWriter:
         f.mcap.add_message(f.channel_ids[topic], log_time_ns, data,
                            log_time_ns if publish_time_ns is None else publish_time_ns)
         info.message_count += 1
+        self.payload_bytes += len(data)
         self.topics[topic].message_count += 1
         f.end_ns = max(f.end_ns, log_time_ns)
         self.flush_if_due()

@@ -9,7 +9,7 @@ from arm_control.bag.qos import OfferedQoS
 
 # Subscriber/publisher history of the recorder and player: deep enough to absorb a burst (the
 # recorder's callbacks can fall seconds behind the DDS thread without losing a message).
-BAG_DEPTH = 5000
+BAG_DEPTH = 10000
 
 
 def message_class(type_name):

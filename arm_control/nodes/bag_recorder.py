@@ -17,6 +17,7 @@ from std_srvs.srv import Trigger
 from arm_control.bag.definitions import UnknownTypeError
 from arm_control.bag.metadata import BagError
 from arm_control.bag.writer import COMPRESSION, BagWriter
+from arm_control.bag.writer_process import BagWriterProcess
 from arm_control.nodes.bag_common import compatible_qos, message_class, offered_qos
 from arm_kinematics.nodes.ros_common import declare, run_node
 
@@ -46,13 +47,17 @@ class BagRecorder(Node):
                                   "s", 0.0, 3600.0, read_only=True)
         self.drain = declare(self, "drain", True, "Take every queued message of a topic per wake-up "
                              "(fewer executor round trips at high rates)", read_only=True)
+        in_child = declare(self, "writer_process", True, "Write the bag in a child process (the "
+                             "MCAP writer then runs on another core)", read_only=True)
         self.wanted = {t for t in topics if t}
         try:
             self.exclude = re.compile(exclude) if exclude else None
         except re.error as e:
             raise ValueError(f"parameter 'exclude' is not a regular expression: {e}") from None
         output = output or time.strftime("bag_%Y_%m_%d-%H_%M_%S", time.gmtime())
-        self.writer = BagWriter(output, compression, max_size, max_duration)   # BagError: exit 2
+        writer_class = BagWriterProcess if in_child else BagWriter
+        self.writer = writer_class(output, compression=compression, max_bag_size=max_size,
+                                   max_bag_duration=max_duration)          # BagError: exit 2
         self.subscriptions_by_topic = {}
         self.refused = set()
         self.stopped = False
@@ -60,7 +65,8 @@ class BagRecorder(Node):
         self.last_progress = (self.started, 0)
         self.create_service(Trigger, "~/stop", self.on_stop)
         self.create_timer(self.discovery_period, self.discover)
-        self.create_timer(0.1, self.writer.flush_if_due)   # chunks get to disk when idle too
+        # batches to the writer process and chunks to disk, also when the topics go quiet
+        self.create_timer(0.02, self.writer.flush_if_due)
         if progress_period > 0:
             self.create_timer(progress_period, self.progress)
         self.get_logger().info(f"recording to {self.writer.directory} "
@@ -129,7 +135,8 @@ class BagRecorder(Node):
         now, count = time.monotonic(), self.writer.message_count
         t0, c0 = self.last_progress
         self.last_progress = (now, count)
-        self.get_logger().info(f"recorded {count} messages, {self.writer.bytes_written() / 1e6:.2f} MB, "
+        self.get_logger().info(f"recorded {count} messages, {self.writer.payload_bytes / 1e6:.2f} MB "
+                               f"of messages, "
                                f"{(count - c0) / max(now - t0, 1e-9):.0f} msg/s, "
                                f"{len(self.subscriptions_by_topic)} topics")
 

@@ -1,0 +1,127 @@
+"""BagWriterProcess: the BagWriter in a child process, fed in batches through a pipe.
+
+Why: the mcap library's Python writer costs ~20 µs a message, the rclpy side of recording
+(take + callback) about as much, and both hold the GIL. In a child process the writer runs on
+the other core, so the recorder sustains about twice the rate. Same calls as BagWriter (errors
+are raised in the caller, synchronously, with the same messages); messages are buffered and
+sent `BATCH` at a time or when `send_pending()` is called (the recorder does it every few ms).
+
+If the recorder dies, the child sees the pipe close and finishes the bag properly; if both die
+(SIGKILL of the group, power cut) the file holds every complete chunk, as with BagWriter.
+"""
+import multiprocessing
+import os
+import sys
+
+from arm_control.bag.definitions import full_definition
+from arm_control.bag.metadata import BagError
+
+BATCH = 512
+
+
+def _serve(conn, directory, options):
+    import signal
+
+    from arm_control.bag.writer import BagWriter
+    # Ctrl-C / SIGTERM reach the whole process group: the recorder decides when the bag ends
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    try:
+        writer = BagWriter(directory, **options)
+    except (BagError, OSError) as e:
+        conn.send(("error", str(e)))
+        return
+    conn.send(("ok", writer.directory))
+    try:
+        while True:
+            try:
+                item = conn.recv()
+            except (EOFError, OSError):         # the recorder is gone: finish what we have
+                break
+            kind = item[0]
+            if kind == "batch":
+                write = writer.write
+                for topic, data, log_ns, pub_ns in item[1]:
+                    write(topic, data, log_ns, pub_ns)
+            elif kind == "topic":
+                writer.add_topic(*item[1:])
+            elif kind == "flush":
+                writer.flush_if_due()
+            elif kind == "close":
+                break
+    finally:
+        writer.close()
+        try:
+            conn.send(("closed", writer.message_count, len(writer.files), writer.bytes_written()))
+        except (BrokenPipeError, OSError):
+            pass
+
+
+class BagWriterProcess:
+    def __init__(self, directory, **options):
+        directory = os.path.abspath(directory)
+        if os.path.exists(directory):       # the same checks as BagWriter, before any process
+            raise BagError(f"{directory}: output bag directory already exists (nothing was "
+                           "overwritten; choose another name)")
+        context = multiprocessing.get_context("spawn")    # never fork a process with DDS threads
+        self.conn, child = context.Pipe()
+        self.process = context.Process(target=_serve, args=(child, directory, options), daemon=False,
+                                       name="bag_writer")
+        self.process.start()
+        child.close()
+        kind, detail = self._reply()
+        if kind != "ok":
+            self.process.join()
+            raise BagError(detail)
+        self.directory = detail
+        self.pending = []
+        self.message_count = 0
+        self.payload_bytes = 0
+        self.files = []
+        self.closed = False
+
+    def _reply(self):
+        try:
+            return self.conn.recv()
+        except EOFError:
+            raise BagError(f"the bag writer process ended (exit {self.process.exitcode})") from None
+
+    def add_topic(self, name, type_name, offered_qos_profiles=(), type_description_hash=None):
+        try:
+            full_definition(type_name)          # UnknownTypeError here, in the caller
+        except LookupError as e:
+            raise type(e)(f"topic {name}: {e}") from None
+        self.send_pending()
+        self.conn.send(("topic", name, type_name, list(offered_qos_profiles), type_description_hash))
+
+    def write(self, topic, data, log_time_ns, publish_time_ns=None):
+        self.pending.append((topic, data, log_time_ns, publish_time_ns))
+        self.message_count += 1
+        self.payload_bytes += len(data)
+        if len(self.pending) >= BATCH:
+            self.send_pending()
+
+    def send_pending(self):
+        if self.pending and not self.closed:
+            self.conn.send(("batch", self.pending))
+            self.pending = []
+
+    def flush_if_due(self):
+        if not self.closed:
+            self.send_pending()
+            self.conn.send(("flush",))
+
+    def close(self):
+        """Send what is pending, let the child finish the bag, wait for it. Idempotent."""
+        if self.closed:
+            return
+        try:
+            self.send_pending()
+            self.conn.send(("close",))
+            _, count, n_files, _ = self._reply()
+            self.files = [None] * n_files
+            if count != self.message_count:
+                print(f"[bag_writer] wrote {count} of {self.message_count} messages", file=sys.stderr)
+        finally:
+            self.closed = True
+            self.process.join(timeout=30)
