@@ -8,7 +8,9 @@ again once the last message is out, so the loop period is the bag's duration ove
 """
 import time
 
-SPIN_WINDOW = 0.002   # s before a deadline that the player stops sleeping and spins on the clock
+# s before a deadline that the player stops sleeping and spins on the clock: a Linux sleep
+# overshoots by ~0.1 ms; a wider window buys nothing against preemption and costs a core at 1 kHz
+SPIN_WINDOW = 0.0005
 
 
 class PlaybackClock:

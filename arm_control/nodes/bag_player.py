@@ -9,6 +9,7 @@ Scheduling is arm_control.bag.playback (pure); the publishing runs in its own th
 services stay responsive. `timing_report` writes publish-time errors for the benchmark.
 """
 import json
+import os
 import threading
 import time
 
@@ -54,6 +55,9 @@ class BagPlayer(Node):
                                read_only=True)
         progress_period = declare(self, "progress_period", 1.0, "Progress line period; 0 = none",
                                   "s", 0.0, 3600.0, read_only=True)
+        self.realtime_priority = declare(self, "realtime_priority", 0, "SCHED_FIFO priority of the "
+                                         "publishing thread (needs CAP_SYS_NICE); 0 = normal scheduling",
+                                         "", 0, 99, read_only=True)
         self.timing_report = declare(self, "timing_report", "", "Write publish-time errors (JSON) "
                                      "to this file at the end; '' = no file", read_only=True)
         if not path:
@@ -97,6 +101,13 @@ class BagPlayer(Node):
 
     # ---- playing -------------------------------------------------------------------------------
     def play(self):
+        if self.realtime_priority:
+            # only this thread: the OS wakes it on time even when the cores are busy
+            try:
+                os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(self.realtime_priority))
+            except OSError as e:
+                self.get_logger().warn(f"realtime_priority {self.realtime_priority} refused ({e.strerror}); "
+                                       "playing with normal scheduling")
         time.sleep(self.delay)
         topics = list(self.publishers_by_topic)
         start_ns = self.schedule.origin_ns
