@@ -19,13 +19,28 @@ from arm_control.bag.metadata import BagError
 BATCH = 512
 
 
-def _serve(conn, directory, options):
+def set_realtime_priority(priority, all_threads=False):
+    """SCHED_FIFO `priority` for the calling thread (or every thread of the process); returns
+    the OS error text when refused (needs CAP_SYS_NICE), None when done or priority is 0."""
+    if not priority:
+        return None
+    tids = [int(t) for t in os.listdir("/proc/self/task")] if all_threads else [0]
+    try:
+        for tid in tids:
+            os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(priority))
+    except OSError as e:
+        return e.strerror
+    return None
+
+
+def _serve(conn, directory, options, priority=0):
     import signal
 
     from arm_control.bag.writer import BagWriter
     # Ctrl-C / SIGTERM reach the whole process group: the recorder decides when the bag ends
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    set_realtime_priority(priority, all_threads=True)
     try:
         writer = BagWriter(directory, **options)
     except (BagError, OSError) as e:
@@ -58,14 +73,15 @@ def _serve(conn, directory, options):
 
 
 class BagWriterProcess:
-    def __init__(self, directory, **options):
+    def __init__(self, directory, realtime_priority=0, **options):
         directory = os.path.abspath(directory)
         if os.path.exists(directory):       # the same checks as BagWriter, before any process
             raise BagError(f"{directory}: output bag directory already exists (nothing was "
                            "overwritten; choose another name)")
         context = multiprocessing.get_context("spawn")    # never fork a process with DDS threads
         self.conn, child = context.Pipe()
-        self.process = context.Process(target=_serve, args=(child, directory, options), daemon=False,
+        self.process = context.Process(target=_serve, args=(child, directory, options, realtime_priority),
+                                       daemon=False,
                                        name="bag_writer")
         self.process.start()
         child.close()

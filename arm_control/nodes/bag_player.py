@@ -9,7 +9,6 @@ Scheduling is arm_control.bag.playback (pure); the publishing runs in its own th
 services stay responsive. `timing_report` writes publish-time errors for the benchmark.
 """
 import json
-import os
 import threading
 import time
 
@@ -23,6 +22,7 @@ from arm_control.bag.definitions import UnknownTypeError
 from arm_control.bag.metadata import BagError
 from arm_control.bag.playback import PlaybackClock
 from arm_control.bag.reader import BagReader
+from arm_control.bag.writer_process import set_realtime_priority
 from arm_control.nodes.bag_common import compatible_qos, message_class
 from arm_kinematics.nodes.ros_common import declare, run_node
 
@@ -101,13 +101,11 @@ class BagPlayer(Node):
 
     # ---- playing -------------------------------------------------------------------------------
     def play(self):
-        if self.realtime_priority:
-            # only this thread: the OS wakes it on time even when the cores are busy
-            try:
-                os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(self.realtime_priority))
-            except OSError as e:
-                self.get_logger().warn(f"realtime_priority {self.realtime_priority} refused ({e.strerror}); "
-                                       "playing with normal scheduling")
+        # only this thread: the OS wakes it on time even when the cores are busy
+        refused = set_realtime_priority(self.realtime_priority)
+        if refused:
+            self.get_logger().warn(f"realtime_priority {self.realtime_priority} refused ({refused}); "
+                                   "playing with normal scheduling")
         time.sleep(self.delay)
         topics = list(self.publishers_by_topic)
         start_ns = self.schedule.origin_ns

@@ -17,7 +17,7 @@ from std_srvs.srv import Trigger
 from arm_control.bag.definitions import UnknownTypeError
 from arm_control.bag.metadata import BagError
 from arm_control.bag.writer import COMPRESSION, BagWriter
-from arm_control.bag.writer_process import BagWriterProcess
+from arm_control.bag.writer_process import BagWriterProcess, set_realtime_priority
 from arm_control.nodes.bag_common import compatible_qos, message_class, offered_qos
 from arm_kinematics.nodes.ros_common import declare, run_node
 
@@ -49,15 +49,23 @@ class BagRecorder(Node):
                              "(fewer executor round trips at high rates)", read_only=True)
         in_child = declare(self, "writer_process", True, "Write the bag in a child process (the "
                              "MCAP writer then runs on another core)", read_only=True)
+        priority = declare(self, "realtime_priority", 0, "SCHED_FIFO priority of the recorder and its "
+                           "writer process (needs CAP_SYS_NICE); 0 = normal scheduling", "", 0, 99,
+                           read_only=True)
         self.wanted = {t for t in topics if t}
         try:
             self.exclude = re.compile(exclude) if exclude else None
         except re.error as e:
             raise ValueError(f"parameter 'exclude' is not a regular expression: {e}") from None
         output = output or time.strftime("bag_%Y_%m_%d-%H_%M_%S", time.gmtime())
-        writer_class = BagWriterProcess if in_child else BagWriter
-        self.writer = writer_class(output, compression=compression, max_bag_size=max_size,
-                                   max_bag_duration=max_duration)          # BagError: exit 2
+        options = dict(compression=compression, max_bag_size=max_size, max_bag_duration=max_duration)
+        if in_child:
+            self.writer = BagWriterProcess(output, realtime_priority=priority, **options)   # BagError: exit 2
+        else:
+            self.writer = BagWriter(output, **options)
+        refused = set_realtime_priority(priority, all_threads=True)   # DDS threads included
+        if refused:
+            self.get_logger().warn(f"realtime_priority {priority} refused ({refused}); normal scheduling")
         self.subscriptions_by_topic = {}
         self.refused = set()
         self.stopped = False
