@@ -13,6 +13,7 @@ import time
 import numpy as np
 import yaml
 from bag_helpers import (
+    TRAFFIC,
     TYPESTORE,
     decode_each_channel_alone,
     joint_state_cdr,
@@ -180,3 +181,36 @@ def test_player_pause_step_resume(ros, tmp_path):
     spin_for(ros, 20, until=lambda: len(got) == 20)
     assert got == list(range(20))
     assert player.popen.wait(timeout=10) == 0
+
+
+def test_sigkill_mid_traffic_recover_keeps_a_gapless_prefix(ros, tmp_path):
+    # Killed while messages flow: the open chunk is lost, every completed chunk is kept, so each
+    # topic keeps messages 0..k-1 with no gap; recover reports how many it kept.
+    rec = start_recorder(ros, tmp_path / "bag")
+    report = tmp_path / "sent.json"
+    traffic = ros.start("python", args=[TRAFFIC, "--duration", "6", "--topics", "/joint_states",
+                                        "--wait", "30", "--report", str(report)])
+    ros.spin_until(lambda: "recording /joint_states" in rec.log(), 60, "the recorder to subscribe")
+    time.sleep(2.5)
+    os.killpg(rec.popen.pid, signal.SIGKILL)
+    rec.popen.wait()
+    assert traffic.popen.wait(timeout=60) == 0
+    ros.processes.remove(traffic)
+    sent = json.loads(report.read_text())["sent"]["/joint_states"]
+    result = subprocess.run([ARM_BAG, "recover", str(tmp_path / "bag")], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert "recovered" in result.stdout and "kept" in result.stdout
+    messages, _ = read_with_rosbags(tmp_path / "bag")
+    kept = seqs(messages["/joint_states"])
+    assert 0 < len(kept) < sent and kept == list(range(len(kept)))
+    print(f"SIGKILL mid-traffic: kept {len(kept)} of {sent} sent ({sent - len(kept)} lost: the open "
+          "chunk and what was sent after the kill)")
+
+
+def test_bringup_record_starts_a_recorder(ros, tmp_path):
+    bringup = ros.start("arm_bringup", args=["--nodes", "sim_driver", "--record", str(tmp_path / "run"),
+                                             "--duration", "6"])
+    assert bringup.popen.wait(timeout=60) == 0, bringup.log()
+    ros.processes.remove(bringup)
+    messages, _ = read_with_rosbags(tmp_path / "run")
+    assert len(messages["/joint_states"]) > 10      # sim_driver's states, recorded by the recorder
