@@ -83,7 +83,9 @@ def record(graph, tmp, name, duration, joint_rate, topics=None, **params):
     graph.spin_until(lambda: "recording to" in rec.log(), 30, "the recorder to start")
     time.sleep(1.0)
     before, t0 = cpu_seconds(rec.popen.pid), time.monotonic()
-    sent = run_traffic(graph, pathlib.Path(tmp), duration, joint_rate, topics, timeout=duration * 4 + 120)
+    traffic = run_traffic(graph, pathlib.Path(tmp), duration, joint_rate, topics, timeout=duration * 4 + 120,
+                          full_report=True)
+    sent, sending_s = traffic["sent"], traffic["elapsed_s"]
     after, wall = cpu_seconds(rec.popen.pid), time.monotonic() - t0
     assert stop(rec, timeout=120) == 0, rec.log()
     graph.processes.remove(rec)
@@ -92,10 +94,11 @@ def record(graph, tmp, name, duration, joint_rate, topics=None, **params):
     cpu = {"recorder": after[rec.popen.pid] - before[rec.popen.pid],
            "writer": sum(v - before.get(p, 0.0) for p, v in after.items() if p != rec.popen.pid)}
     size = sum(f.stat().st_size for f in out.glob("*.mcap"))
-    return sent, recorded, wall, cpu, size
+    return sent, recorded, wall, cpu, size, sending_s
 
 
 def report_recording(label, sent, recorded, wall, cpu, size, duration):
+    """duration: the seconds the publisher took to send (its achieved rate, not the asked one)."""
     n_sent, n_rec = sum(sent.values()), sum(recorded.get(t, 0) for t in sent)
     lost = n_sent - n_rec
     per_msg = {k: v / max(n_rec, 1) * 1e6 for k, v in cpu.items()}
@@ -110,13 +113,17 @@ def report_recording(label, sent, recorded, wall, cpu, size, duration):
 def flood_ramp(graph, tmp, label, **params):
     best = 0
     for rate in FLOOD_RATES:
-        sent, recorded, wall, cpu, size = record(graph, tmp, f"flood-{rate}-{len(os.listdir(tmp))}",
-                                                 FLOOD_SECONDS, rate, ["/flood"], **params)
-        lost = report_recording(f"  /flood at {rate:,} msg/s ({label})", sent, recorded, wall, cpu, size,
-                                FLOOD_SECONDS)
+        sent, recorded, wall, cpu, size, sending_s = record(
+            graph, tmp, f"flood-{rate}-{len(os.listdir(tmp))}", FLOOD_SECONDS, rate, ["/flood"], **params)
+        achieved = sent["/flood"] / sending_s
+        lost = report_recording(f"  /flood asked {rate:,} msg/s, sent {achieved:,.0f} msg/s ({label})", sent,
+                                recorded, wall, cpu, size, sending_s)
         if lost:
             break
-        best = rate
+        best = max(best, achieved)
+        if achieved < 0.9 * rate:
+            print(f"  (the publisher reached only {achieved:,.0f} msg/s: the ramp ends here)")
+            break
     return best
 
 
@@ -166,9 +173,9 @@ def run():
         pure_writer_reference(tmp)
         graph = RosGraph(pick_domain_id(), tmp)
         try:
-            sent, recorded, wall, cpu, size = record(graph, tmp, "suite", BAG_SECONDS, 1000.0)
+            sent, recorded, wall, cpu, size, sending_s = record(graph, tmp, "suite", BAG_SECONDS, 1000.0)
             lost = report_recording(f"1 kHz /joint_states + 6 topics for {BAG_SECONDS:g} s", sent, recorded,
-                                    wall, cpu, size, BAG_SECONDS)
+                                    wall, cpu, size, sending_s)
             print(f"  per topic lost: {json.dumps({t: sent[t] - recorded.get(t, 0) for t in sent})} "
                   f"-> {mark(lost == 0)} (zero loss)")
             print("small messages, rate ramp (stops at the first loss):")
@@ -176,8 +183,9 @@ def run():
                      ("writer process, realtime_priority 10", {"realtime_priority": 10}))
             for label, params in ramps:
                 best = flood_ramp(graph, tmp, label, **params)
-                print(f"max sustained with zero loss ({label}): {best:,} msg/s "
-                      f"-> {mark(best >= TARGET_RATE)} (>= {TARGET_RATE:,})")
+                # the publisher paces itself to within ~1 % of the asked rate
+                print(f"max sustained with zero loss ({label}): {best:,.0f} msg/s "
+                      f"-> {mark(best >= 0.98 * TARGET_RATE)} (>= {TARGET_RATE:,}; pacing within 2 %)")
             from arm_control.bag.playback import SPIN_WINDOW
             ref50, ref99 = scheduling_reference()
             print(f"reference: scheduling loop alone (sleep + {SPIN_WINDOW * 1e3:g} ms spin), 1 kHz: "

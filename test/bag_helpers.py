@@ -58,7 +58,8 @@ def start_recorder(ros, output, **params):
     return ros.start("bag_recorder", {"output": str(output), "discovery_period": 0.2, **params})
 
 
-def run_traffic(ros, tmp_path, duration, joint_rate=1000.0, topics=None, timeout=90.0, wait=30.0):
+def run_traffic(ros, tmp_path, duration, joint_rate=1000.0, topics=None, timeout=90.0, wait=30.0,
+                full_report=False):
     """Start the traffic process (it waits for the recorder's subscriptions), wait for its end,
     return what it sent."""
     report = tmp_path / f"sent-{len(ros.processes)}.json"
@@ -67,7 +68,8 @@ def run_traffic(ros, tmp_path, duration, joint_rate=1000.0, topics=None, timeout
     proc = ros.start("python", args=args)
     assert proc.popen.wait(timeout=timeout) == 0, proc.log()
     ros.processes.remove(proc)     # it ended as planned: the harness must not count it as died
-    return json.loads(report.read_text())["sent"]
+    result = json.loads(report.read_text())
+    return result if full_report else result["sent"]
 
 
 def stop(proc, sig=signal.SIGINT, timeout=30.0):

@@ -1,7 +1,6 @@
 """What bag_recorder and bag_player share: message classes by name, QoS <-> OfferedQoS."""
 import importlib
 
-from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from arm_control.bag.definitions import UnknownTypeError, split_type_name
@@ -47,5 +46,3 @@ def compatible_qos(offered, depth=BAG_DEPTH):
                       reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL if transient else DurabilityPolicy.VOLATILE)
 
-
-__all__ = ["BAG_DEPTH", "Duration", "compatible_qos", "message_class", "offered_qos"]
