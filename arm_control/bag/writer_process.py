@@ -96,6 +96,16 @@ class BagWriterProcess:
         self.files = []
         self.closed = False
 
+    def _send(self, item):
+        try:
+            self.conn.send(item)
+        except OSError:            # BrokenPipeError: the child died (disk full, killed)
+            self.closed = True
+            self.process.join(timeout=5)
+            raise BagError(f"{self.directory}: the bag writer process ended (exit "
+                           f"{self.process.exitcode}); the files keep every complete chunk: run "
+                           f"`arm-bag recover {self.directory}`") from None
+
     def _reply(self):
         try:
             return self.conn.recv()
@@ -108,7 +118,7 @@ class BagWriterProcess:
         except LookupError as e:
             raise type(e)(f"topic {name}: {e}") from None
         self.send_pending()
-        self.conn.send(("topic", name, type_name, list(offered_qos_profiles), type_description_hash))
+        self._send(("topic", name, type_name, list(offered_qos_profiles), type_description_hash))
 
     def write(self, topic, data, log_time_ns, publish_time_ns=None):
         self.pending.append((topic, data, log_time_ns, publish_time_ns))
@@ -119,13 +129,13 @@ class BagWriterProcess:
 
     def send_pending(self):
         if self.pending and not self.closed:
-            self.conn.send(("batch", self.pending))
-            self.pending = []
+            batch, self.pending = self.pending, []
+            self._send(("batch", batch))
 
     def flush_if_due(self):
         if not self.closed:
             self.send_pending()
-            self.conn.send(("flush",))
+            self._send(("flush",))
 
     def close(self):
         """Send what is pending, let the child finish the bag, wait for it. Idempotent."""
@@ -133,7 +143,7 @@ class BagWriterProcess:
             return
         try:
             self.send_pending()
-            self.conn.send(("close",))
+            self._send(("close",))
             _, count, n_files, _ = self._reply()
             self.files = [None] * n_files
             if count != self.message_count:

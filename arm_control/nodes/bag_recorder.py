@@ -27,6 +27,8 @@ DEFAULT_EXCLUDE = r"^/(rosout|parameter_events)$"
 
 
 class BagRecorder(Node):
+    exit_code = 0       # 1 once recording failed after start-up
+
     def __init__(self):
         super().__init__("bag_recorder")
         output = declare(self, "output", "", "Bag directory to create (must not exist); empty = "
@@ -74,7 +76,7 @@ class BagRecorder(Node):
         self.create_service(Trigger, "~/stop", self.on_stop)
         self.create_timer(self.discovery_period, self.discover)
         # batches to the writer process and chunks to disk, also when the topics go quiet
-        self.create_timer(0.02, self.writer.flush_if_due)
+        self.create_timer(0.02, self.flush)
         if progress_period > 0:
             self.create_timer(progress_period, self.progress)
         self.get_logger().info(f"recording to {self.writer.directory} "
@@ -126,17 +128,35 @@ class BagRecorder(Node):
         def on_message(data, info):
             if self.stopped:
                 return
-            write(topic, data, info["received_timestamp"], info["source_timestamp"])
-            if self.drain:
-                handle, msg_type = holder[0].handle, holder[0].msg_type
-                while True:
-                    with handle:
-                        taken = handle.take_message(msg_type, True)
-                    if taken is None:
-                        return
-                    data, info = taken
-                    write(topic, data, info["received_timestamp"], info["source_timestamp"])
+            try:
+                write(topic, data, info["received_timestamp"], info["source_timestamp"])
+                if self.drain:
+                    handle, msg_type = holder[0].handle, holder[0].msg_type
+                    while True:
+                        with handle:
+                            taken = handle.take_message(msg_type, True)
+                        if taken is None:
+                            return
+                        data, info = taken
+                        write(topic, data, info["received_timestamp"], info["source_timestamp"])
+            except (BagError, OSError) as e:
+                self.fail(e)
         return on_message
+
+    def flush(self):
+        try:
+            self.writer.flush_if_due()
+        except (BagError, OSError) as e:
+            self.fail(e)
+
+    def fail(self, error):
+        """The bag cannot be written any more (writer process gone, disk full): say so, end."""
+        if self.stopped:
+            return
+        self.stopped = True
+        BagRecorder.exit_code = 1
+        self.get_logger().error(f"recording stopped: {error}")
+        rclpy.try_shutdown(context=self.context)
 
     # ---- progress and stopping ----------------------------------------------------------------
     def progress(self):
@@ -151,7 +171,7 @@ class BagRecorder(Node):
     def finish(self):
         """Close the bag once: complete, indexed file and metadata.yaml."""
         if self.stopped:
-            return
+            return      # done already, or failed (then fail() said why)
         self.stopped = True
         for sub in self.subscriptions_by_topic.values():
             self.destroy_subscription(sub)
@@ -179,6 +199,8 @@ def main(args=None):
     except BagError as e:               # output exists or cannot be created
         print(f"[bag_recorder] cannot start: {e}", flush=True)
         raise SystemExit(2) from None
+    if BagRecorder.exit_code:
+        raise SystemExit(BagRecorder.exit_code)
 
 
 if __name__ == "__main__":
