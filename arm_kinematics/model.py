@@ -89,9 +89,12 @@ class RobotModel:
 
     # ---- construction -------------------------------------------------------------------
     @classmethod
-    def from_yaml(cls, path):
-        """Load and validate a robot YAML file (DESIGN.md schema, F13)."""
-        return cls(load_description(path))
+    def from_yaml(cls, path, strict=False):
+        """Load and validate a robot YAML file (DESIGN.md schema, F13).
+
+        strict: a zero link mass or a triangle-breaking inertia tensor is an error, not a warning.
+        """
+        return cls(load_description(path, strict=strict))
 
     @classmethod
     def from_urdf(cls, path_or_xml, base_link=None, tip_link=None):

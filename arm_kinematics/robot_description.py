@@ -2,9 +2,16 @@
 
 A bad file is rejected whole with a :class:`RobotDescriptionError` that names the file, the key
 and the problem; nothing downstream ever sees a half-read model. Pure Python, no ROS.
+
+Two faults of published robot data are loaded as given (URDF parsers, Pinocchio and the Robotics
+Toolbox accept them; published PUMA 560 and Stanford arm tables contain both): a link of zero
+mass, and an inertia tensor whose principal moments break the triangle inequality. They raise
+one :class:`RobotDataWarning` per file naming file, key and reason; ``strict=True`` makes them
+errors. Non-finite numbers, negative masses and indefinite tensors are always errors.
 """
 import math
 import os
+import warnings
 from dataclasses import dataclass
 from typing import Optional
 
@@ -23,6 +30,15 @@ class RobotDescriptionError(ValueError):
     def __init__(self, source, key, reason):
         self.source, self.key, self.reason = source, key, reason
         super().__init__(f"{source}: {key}: {reason}")
+
+
+class RobotDataWarning(UserWarning):
+    """Robot data loaded as given although physically doubtful; .findings = [(key, reason)]."""
+
+    def __init__(self, source, findings):
+        self.source, self.findings = source, list(findings)
+        super().__init__(f"{source}: loaded as given, but " + "; ".join(
+            f"{key}: {reason}" for key, reason in self.findings) + " (strict makes this an error)")
 
 
 @dataclass(frozen=True)
@@ -95,11 +111,18 @@ _ACTUATOR_KEYS = ("gear_ratio", "rotor_inertia", "rotor_damping", "viscous_frict
 class _Reader:
     """Typed access to a parsed YAML tree, every error naming file and key path."""
 
-    def __init__(self, source):
-        self.source = source
+    def __init__(self, source, strict=False):
+        self.source, self.strict = source, strict
+        self.doubtful = []     # (key, reason) of faults loaded as given
 
     def fail(self, key, reason):
         raise RobotDescriptionError(self.source, key, reason)
+
+    def doubt(self, key, reason):
+        """A fault that published data has: an error under strict, else noted for the warning."""
+        if self.strict:
+            self.fail(key, reason + " (strict)")
+        self.doubtful.append((key, reason))
 
     def mapping(self, node, key, schema):
         if not isinstance(node, dict):
@@ -162,7 +185,9 @@ def inertia_matrix_from_urdf_entries(ixx, iyy, izz, ixy, ixz, iyz):
 
 def _read_inertial(r, node, key):
     r.mapping(node, key, {"mass": True, "com": True, "inertia": True})
-    mass = r.number(node["mass"], _join(key, "mass"), 0.0, exclusive=True)
+    mass = r.number(node["mass"], _join(key, "mass"), 0.0)
+    if mass == 0.0:
+        r.doubt(_join(key, "mass"), "is 0: the link carries no mass (its inertia tensor still counts)")
     com = r.vector(node["com"], _join(key, "com"), 3)
     inertia = inertia_matrix_from_urdf_entries(*r.vector(node["inertia"], _join(key, "inertia"), 6))
     principal = np.linalg.eigvalsh(inertia)
@@ -172,8 +197,8 @@ def _read_inertial(r, node, key):
     if principal[0] < -slack:
         r.fail(_join(key, "inertia"), f"must be positive semi-definite, principal moments {principal}")
     if principal[0] + principal[1] < principal[2] - slack:
-        r.fail(_join(key, "inertia"),
-               f"principal moments {principal} break the triangle inequality I1 + I2 >= I3")
+        r.doubt(_join(key, "inertia"),
+                f"principal moments {principal} break the triangle inequality I1 + I2 >= I3")
     return Inertial(mass=mass, com=com, inertia=inertia)
 
 
@@ -201,9 +226,12 @@ def _read_joint(r, node, key):
     )
 
 
-def description_from_dict(tree, source="<string>"):
-    """Validate a parsed YAML tree and return a :class:`RobotDescription`."""
-    r = _Reader(source)
+def description_from_dict(tree, source="<string>", strict=False):
+    """Validate a parsed YAML tree and return a :class:`RobotDescription`.
+
+    Zero masses and triangle-breaking tensors: one RobotDataWarning, or errors when strict.
+    """
+    r = _Reader(source, strict)
     r.mapping(tree, "", _TOP_KEYS)
     joints_node = tree["joints"]
     if not isinstance(joints_node, list) or not joints_node:
@@ -215,7 +243,7 @@ def description_from_dict(tree, source="<string>"):
             r.fail(f"joints[{i}].name", f"duplicate joint name {name!r}")
     base_frame = r.string(tree.get("base_frame", "base_link"), "base_frame")
     tool_frame = r.string(tree.get("tool_frame", "tool0"), "tool_frame")
-    return RobotDescription(
+    description = RobotDescription(
         name=r.string(tree["name"], "name"),
         dh_convention=r.string(tree["dh_convention"], "dh_convention", CONVENTIONS),
         base_frame=base_frame,
@@ -226,9 +254,12 @@ def description_from_dict(tree, source="<string>"):
         joints=joints,
         source=source,
     )
+    if r.doubtful:
+        warnings.warn(RobotDataWarning(source, r.doubtful), stacklevel=3)
+    return description
 
 
-def load_description(path):
+def load_description(path, strict=False):
     """Read a robot YAML file; raises :class:`RobotDescriptionError` naming file, key, reason."""
     path = os.fspath(path)
     try:
@@ -238,4 +269,4 @@ def load_description(path):
         raise RobotDescriptionError(path, "<file>", f"cannot be read: {e.strerror}") from e
     except yaml.YAMLError as e:
         raise RobotDescriptionError(path, "<file>", f"is not valid YAML: {e}") from e
-    return description_from_dict(tree, source=path)
+    return description_from_dict(tree, source=path, strict=strict)

@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from arm_kinematics.model import RobotModel
-from arm_kinematics.robot_description import RobotDescriptionError, load_description
+from arm_kinematics.robot_description import RobotDataWarning, RobotDescriptionError, load_description
 
 PLANAR_3R = os.path.join(os.path.dirname(__file__), os.pardir, "config", "robots", "planar_3r.yaml")
 
@@ -26,12 +26,12 @@ def write(tmp_path, tree, name="robot.yaml"):
     return str(path)
 
 
-def rejected(path):
+def rejected(path, strict=False):
     """Load `path` both ways and return the error (both must raise the same message)."""
     with pytest.raises(RobotDescriptionError) as direct:
-        load_description(path)
+        load_description(path, strict=strict)
     with pytest.raises(RobotDescriptionError) as via_model:
-        RobotModel.from_yaml(path)
+        RobotModel.from_yaml(path, strict=strict)
     assert str(direct.value) == str(via_model.value)
     return direct.value
 
@@ -82,11 +82,13 @@ def test_negative_mass(tmp_path, planar_tree):
     assert_names(rejected(path), path, "joints[1].inertial.mass", "-1.5")
 
 
-def test_unphysical_inertia(tmp_path, planar_tree):
-    # Principal moments (0.0001, 0.0001, 0.02) break I1 + I2 >= I3.
+def test_unphysical_inertia_is_a_warning_and_an_error_under_strict(tmp_path, planar_tree):
+    # Principal moments (0.0001, 0.0001, 0.02) break I1 + I2 >= I3 (published tables do).
     planar_tree["joints"][1]["inertial"]["inertia"] = [0.0001, 0.0001, 0.02, 0.0, 0.0, 0.0]
     path = write(tmp_path, planar_tree)
-    assert_names(rejected(path), path, "joints[1].inertial.inertia", "triangle")
+    with pytest.warns(RobotDataWarning, match="joints\\[1\\].inertial.inertia: .*triangle"):
+        RobotModel.from_yaml(path)
+    assert_names(rejected(path, strict=True), path, "joints[1].inertial.inertia", "triangle", "strict")
 
 
 @pytest.mark.parametrize("where, key", [

@@ -2,17 +2,21 @@
 
 On every /joint_states: /tool_pose (PoseStamped), /tool_twist (TwistStamped, J(q) q̇ of the tool
 origin in the base frame; only when the message carries velocities), /link_poses (PoseArray of
-link_0 … link_n). /robot_description (std_msgs/String, transient local) once at start-up.
+link_0 … link_n), and /tf (one tf2_msgs/TFMessage: every moving joint's parent link → child link,
+stamped with the joint state's stamp), as robot_state_publisher does. Once at start-up:
+/tf_static (the fixed joints) and /robot_description (std_msgs/String), both transient local:
+the URDF the robot came from, or ``RobotModel.to_urdf()`` of a robot YAML file.
 Serves /compute_fk. A joint state with unknown or missing joints, NaN or wrong lengths gets a
 throttled warning and no output.
 """
 import numpy as np
 from arm_interfaces.msg import ErrorCode
 from arm_interfaces.srv import ComputeFK
-from geometry_msgs.msg import PoseArray, PoseStamped, TwistStamped
+from geometry_msgs.msg import PoseArray, PoseStamped, TransformStamped, TwistStamped
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
+from tf2_msgs.msg import TFMessage
 
 from arm_kinematics.nodes.conversions import (
     pose_from_transform,
@@ -20,6 +24,7 @@ from arm_kinematics.nodes.conversions import (
     twist_from_vector,
 )
 from arm_kinematics.nodes.ros_common import (
+    LATCHED,
     RELIABLE,
     JointStateError,
     declare,
@@ -29,34 +34,36 @@ from arm_kinematics.nodes.ros_common import (
     subscribe_joint_states,
 )
 from arm_kinematics.pinocchio_model import KinematicsBackend
+from arm_kinematics.tf_tree import TransformTree
 from arm_kinematics.transforms import inverse_transform
 
-try:   # /tf only where tf2_msgs exists (a full ROS install); the PyPI wheels have none
-    from geometry_msgs.msg import TransformStamped
-    from tf2_msgs.msg import TFMessage
-except ImportError:
-    TFMessage = None
+# tf2_ros' broadcaster QoS: /tf keep-last 100 reliable; /tf_static one latched message.
+TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 
 
 class ForwardKinematics(Node):
     def __init__(self):
         super().__init__("forward_kinematics")
-        self.model = declare_robot(self)
+        self.model = declare_robot(self)     # also sets self.robot_urdf
         self.backend = KinematicsBackend(self.model)    # Pinocchio: the fast single-call path
         self.publish_link_poses = declare(self, "publish_link_poses", True,
                                           "Publish /link_poses (every link frame) on each joint state")
-        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.pose_pub = self.create_publisher(PoseStamped, "/tool_pose", RELIABLE)
         self.twist_pub = self.create_publisher(TwistStamped, "/tool_twist", RELIABLE)
         self.links_pub = self.create_publisher(PoseArray, "/link_poses", RELIABLE)
-        self.tf_pub = self.create_publisher(TFMessage, "/tf", RELIABLE) if TFMessage else None
-        self.description_pub = self.create_publisher(String, "/robot_description", latched)
-        self.description_pub.publish(String(data=self.model.to_urdf()))
+        self.tf_pub = self.create_publisher(TFMessage, "/tf", TF_QOS)
+        self.tf_static_pub = self.create_publisher(TFMessage, "/tf_static", LATCHED)
+        self.description_pub = self.create_publisher(String, "/robot_description", LATCHED)
+        self.description_pub.publish(String(data=self.robot_urdf))
+        self.tree = TransformTree(self.robot_urdf, self.model.joint_names)
+        now = self.get_clock().now().to_msg()
+        self.tf_static_pub.publish(TFMessage(transforms=[
+            transform_stamped(now, parent, child, T) for parent, child, T in self.tree.static_transforms()]))
         self.latest_q = None
         subscribe_joint_states(self, self.model, self.on_joint_state)
         self.create_service(ComputeFK, "/compute_fk", self.on_compute_fk)
-        self.get_logger().info(f"{self.model.name}: publishing /tool_pose, /tool_twist, /link_poses")
+        self.get_logger().info(f"{self.model.name}: publishing /tf, /tf_static, /tool_pose, /tool_twist, "
+                               "/link_poses")
 
     # ---- topics -------------------------------------------------------------------------
     def on_joint_state(self, msg, q, qd):
@@ -70,35 +77,14 @@ class ForwardKinematics(Node):
             twist.header = tool.header
             twist.twist = twist_from_vector(self.backend.tool_twist(q, qd))
             self.twist_pub.publish(twist)
-        if self.publish_link_poses or self.tf_pub is not None:
-            frames = self.backend.link_poses(q)
-            if self.publish_link_poses:
-                links = PoseArray()
-                links.header = tool.header
-                links.poses = [pose_from_transform(T) for T in frames]
-                self.links_pub.publish(links)
-            if self.tf_pub is not None:
-                self.publish_tf(msg.header.stamp, frames)
-
-    def publish_tf(self, stamp, frames):
-        transforms = []
-        parent = self.model.base_frame
-        for i in range(1, self.model.n + 1):
-            relative = inverse_transform(frames[i - 1]) @ frames[i]
-            transforms.append(self.transform_stamped(stamp, parent, f"link_{i}", relative))
-            parent = f"link_{i}"
-        transforms.append(self.transform_stamped(stamp, parent, self.model.tool_frame, self.model.N_T_T))
-        self.tf_pub.publish(TFMessage(transforms=transforms))
-
-    @staticmethod
-    def transform_stamped(stamp, parent, child, T):
-        t = TransformStamped()
-        t.header.stamp, t.header.frame_id, t.child_frame_id = stamp, parent, child
-        pose = pose_from_transform(T)
-        t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = (
-            pose.position.x, pose.position.y, pose.position.z)
-        t.transform.rotation = pose.orientation
-        return t
+        if self.publish_link_poses:
+            links = PoseArray()
+            links.header = tool.header
+            links.poses = [pose_from_transform(T) for T in self.backend.link_poses(q)]
+            self.links_pub.publish(links)
+        self.tf_pub.publish(TFMessage(transforms=[
+            transform_stamped(msg.header.stamp, parent, child, T)
+            for parent, child, T in self.tree.moving_transforms(q)]))
 
     # ---- service ------------------------------------------------------------------------
     def on_compute_fk(self, request, response):
@@ -146,6 +132,16 @@ class ForwardKinematics(Node):
             response.jacobians = np.concatenate([J.ravel() for J in jacobians]).tolist()
         response.error_code.val = ErrorCode.SUCCESS
         return response
+
+
+def transform_stamped(stamp, parent, child, T):
+    t = TransformStamped()
+    t.header.stamp, t.header.frame_id, t.child_frame_id = stamp, parent, child
+    pose = pose_from_transform(T)
+    t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = (
+        pose.position.x, pose.position.y, pose.position.z)
+    t.transform.rotation = pose.orientation
+    return t
 
 
 def main(args=None):

@@ -3,13 +3,15 @@
 Thin ROS glue only; the math stays in the pure packages.
 """
 import math
+import time
 
 import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 
-from arm_kinematics.robot_files import DEFAULT_ROBOT, load_robot
+from arm_kinematics.robot_files import DEFAULT_ROBOT, load_robot_source
 
 
 def declare(node, name, default, description, unit="", minimum=None, maximum=None, choices=None,
@@ -45,14 +47,69 @@ def declare(node, name, default, description, unit="", minimum=None, maximum=Non
 
 
 def declare_robot(node):
-    """Declare robot / robot_description / base_link / tip_link and load the model once."""
+    """Declare the robot parameters, load the model once; node.robot_urdf = its URDF.
+
+    The robot comes from `robot_description` (URDF XML), else from the /robot_description topic
+    when `robot_description_topic` is set (waited for, transient local, as ros2_control does),
+    else from the `robot` file (YAML, URDF or xacro). Each loader warning is logged once.
+    """
     robot = declare(node, "robot", DEFAULT_ROBOT,
-                    "Robot description file (YAML of DESIGN.md, or URDF)", read_only=True)
+                    "Robot description file: YAML of DESIGN.md, URDF, or xacro (.xacro, .urdf.xacro)",
+                    read_only=True)
     urdf = declare(node, "robot_description", "",
-                   "URDF XML of the robot; overrides `robot` when set", read_only=True)
+                   "URDF XML of the robot (xacro markup is expanded); overrides `robot` when set",
+                   read_only=True)
+    topic = declare(node, "robot_description_topic", "",
+                    "Wait for the URDF on this topic (std_msgs/String, transient local, e.g. "
+                    "/robot_description) when robot_description is empty; '' = use `robot`",
+                    read_only=True)
+    timeout = declare(node, "robot_description_timeout", 60.0,
+                      "How long to wait on robot_description_topic before giving up", "s",
+                      minimum=0.0, read_only=True)
     base = declare(node, "base_link", "", "Base link of the chain in a URDF", read_only=True)
     tip = declare(node, "tip_link", "", "Tip link of the chain in a URDF", read_only=True)
-    return load_robot(robot, urdf, base, tip)
+    xacro_arguments = declare(node, "xacro_arguments", "",
+                              "Arguments of a xacro robot, 'name:=value name2:=value2'", read_only=True)
+    joint_limits = declare(node, "joint_limits", "",
+                           "MoveIt joint_limits.yaml with acceleration/jerk limits (a URDF has none); "
+                           "'' = defaults scaled by the velocity limits, with a warning", read_only=True)
+    strict = declare(node, "strict", False,
+                     "Refuse doubtful robot data (zero link mass, inertia breaking the triangle "
+                     "inequality) instead of loading it with a warning", read_only=True)
+    if not urdf and topic:
+        urdf = wait_for_robot_description(node, topic, timeout)
+    loaded = load_robot_source(robot, urdf, base, tip, xacro_arguments, joint_limits, strict)
+    for note in loaded.notes:
+        node.get_logger().warn(note)
+    node.robot_urdf = loaded.urdf
+    return loaded.model
+
+
+# /robot_description as robot_state_publisher publishes it.
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def wait_for_robot_description(node, topic, timeout):
+    """The first std_msgs/String on `topic` (transient local); ValueError after `timeout` s."""
+    import rclpy
+    received = []
+    sub = node.create_subscription(String, topic, lambda msg: received.append(msg.data), LATCHED)
+    start = last_note = time.monotonic()
+    node.get_logger().info(f"waiting for the robot's URDF on {topic}")
+    try:
+        while not received:
+            rclpy.spin_once(node, timeout_sec=0.1)
+            now = time.monotonic()
+            if now - start > timeout:
+                raise ValueError(f"robot_description_topic: nothing received on {topic} within "
+                                 f"{timeout:g} s (is robot_state_publisher or fk_publisher running?)")
+            if now - last_note > 5.0:
+                node.get_logger().info(f"still waiting for the robot's URDF on {topic}")
+                last_note = now
+    finally:
+        node.destroy_subscription(sub)
+    return received[0]
 
 
 class JointStateError(ValueError):
