@@ -25,6 +25,7 @@ setup(
         ("share/" + PACKAGE, ["package.xml"]),
         ("share/" + PACKAGE + "/config/robots", glob.glob("config/robots/*")),
         ("share/" + PACKAGE + "/config/params", glob.glob("config/params/*")),
+        ("share/" + PACKAGE + "/config/joint_limits", glob.glob("config/joint_limits/*")),
         ("share/" + PACKAGE + "/launch", glob.glob("launch/*.py")),
     ],
     install_requires=["setuptools"],

@@ -119,3 +119,18 @@ def complete_limits(description, joint_limits_path=""):
                      "a_max = 5·v_max, j_max = 25·v_max (10 and 50 where v_max is unbounded). Give a "
                      "MoveIt joint_limits.yaml (parameter joint_limits) to set them")
     return dataclasses.replace(description, joints=tuple(joints)), notes
+
+
+def moveit_joint_limits_yaml(model):
+    """A MoveIt joint_limits.yaml of `model`'s limits: the companion of ``model.to_urdf()`` that
+    carries what a URDF cannot (acceleration and jerk); reading both back gives every limit."""
+    limits = {}
+    for i, name in enumerate(model.joint_names):
+        entry = {}
+        for key, value in (("velocity", model.velocity_limits[i]),
+                           ("acceleration", model.acceleration_limits[i]),
+                           ("jerk", model.jerk_limits[i]), ("effort", model.effort_limits[i])):
+            entry[f"has_{key}_limits"] = bool(math.isfinite(value))
+            entry[f"max_{key}"] = float(value) if math.isfinite(value) else 0.0
+        limits[name] = entry
+    return yaml.safe_dump({"joint_limits": limits}, sort_keys=False)

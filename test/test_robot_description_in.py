@@ -24,7 +24,7 @@ CASES = {   # robot_description text, extra parameters
     "ur5.urdf": ((ROBOTS / "ur5.urdf").read_text(), {"tip_link": "tool0"}),
     "rrp_arm.urdf.xacro": ((ROBOTS / "rrp_arm.urdf.xacro").read_text(),
                            {"xacro_arguments": "tool_length:=0.2",
-                            "joint_limits": str(ROBOTS / "rrp_arm_joint_limits.yaml")}),
+                            "joint_limits": str(ROBOTS.parent / "joint_limits" / "rrp_arm.yaml")}),
 }
 
 

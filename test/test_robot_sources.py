@@ -19,7 +19,7 @@ from arm_kinematics.robot_description import RobotDataWarning, RobotDescriptionE
 from arm_kinematics.robot_files import check_robot_file, expand_xacro, load_robot, load_robot_source
 
 XACRO = str(ROBOTS / "rrp_arm.urdf.xacro")
-JOINT_LIMITS = str(ROBOTS / "rrp_arm_joint_limits.yaml")
+JOINT_LIMITS = str(ROBOTS.parent / "joint_limits" / "rrp_arm.yaml")
 
 
 def pinocchio_tool_pose(xml, frame, q):

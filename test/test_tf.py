@@ -82,7 +82,7 @@ def test_tf_composes_to_fk(ros, tmp_path, robot):
 
         def answered(msg=msg):
             return [m for m in tf if m.transforms and m.transforms[0].header.stamp == msg.header.stamp]
-        ros.spin_until(lambda: answered() or joints.publish(msg), 20.0, f"/tf of joint state {k}")
+        ros.spin_until(lambda msg=msg: answered() or joints.publish(msg), 20.0, f"/tf of joint state {k}")
         message = answered()[0]
         assert len(message.transforms) == model.n, "one transform per moving joint"
         for t in message.transforms:    # every one stamped with the joint state's stamp

@@ -2,7 +2,7 @@
 <!--
   A small revolute-revolute-prismatic arm written the way robot descriptions usually are: xacro
   macros and arguments, meshes by package:// path (never opened by arm_suite), and no
-  acceleration or jerk limits (those come from rrp_arm_joint_limits.yaml or the defaults).
+  acceleration or jerk limits (those come from config/joint_limits/rrp_arm.yaml or the defaults).
   Arguments: prefix (link/joint name prefix), upper_length (m), tool_length (m).
   Example: arm_bringup, robot config/robots/rrp_arm.urdf.xacro, -p xacro_arguments:="tool_length:=0.2".
 -->
