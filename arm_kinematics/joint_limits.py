@@ -17,11 +17,10 @@ otherwise from defaults scaled by the joint's velocity limit (``a = 5·v_max``: 
 """
 import dataclasses
 import math
-import os
 
 import yaml
 
-from arm_kinematics.robot_description import RobotDescriptionError
+from arm_kinematics.robot_description import RobotDescriptionError, read_yaml_file
 
 DEFAULT_ACCELERATION_PER_VELOCITY = 5.0   # 1/s: a_max = 5 v_max
 DEFAULT_JERK_PER_VELOCITY = 25.0          # 1/s^2: j_max = 25 v_max
@@ -42,14 +41,7 @@ _SCALING = ("default_velocity_scaling_factor", "default_acceleration_scaling_fac
 
 def read_moveit_joint_limits(path):
     """{joint: {JointLimits field: value}} of a MoveIt joint_limits.yaml (only has_* = true entries)."""
-    path = os.fspath(path)
-    try:
-        with open(path, encoding="utf-8") as f:
-            tree = yaml.safe_load(f)
-    except OSError as e:
-        raise RobotDescriptionError(path, "<file>", f"cannot be read: {e.strerror}") from e
-    except yaml.YAMLError as e:
-        raise RobotDescriptionError(path, "<file>", f"is not valid YAML: {e}") from e
+    path, tree = read_yaml_file(path)
     if not isinstance(tree, dict) or not isinstance(tree.get("joint_limits"), dict):
         raise RobotDescriptionError(path, "joint_limits", "missing: a MoveIt joint_limits.yaml has "
                                     "a mapping joint_limits: {joint name: {max_velocity: ...}}")

@@ -259,14 +259,19 @@ def description_from_dict(tree, source="<string>", strict=False):
     return description
 
 
-def load_description(path, strict=False):
-    """Read a robot YAML file; raises :class:`RobotDescriptionError` naming file, key, reason."""
+def read_yaml_file(path):
+    """(path as str, parsed YAML); RobotDescriptionError when unreadable or not YAML."""
     path = os.fspath(path)
     try:
         with open(path, encoding="utf-8") as f:
-            tree = yaml.safe_load(f)
+            return path, yaml.safe_load(f)
     except OSError as e:
         raise RobotDescriptionError(path, "<file>", f"cannot be read: {e.strerror}") from e
     except yaml.YAMLError as e:
         raise RobotDescriptionError(path, "<file>", f"is not valid YAML: {e}") from e
+
+
+def load_description(path, strict=False):
+    """Read a robot YAML file; raises :class:`RobotDescriptionError` naming file, key, reason."""
+    path, tree = read_yaml_file(path)
     return description_from_dict(tree, source=path, strict=strict)
