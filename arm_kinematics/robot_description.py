@@ -190,16 +190,28 @@ def _read_inertial(r, node, key):
         r.doubt(_join(key, "mass"), "is 0: the link carries no mass (its inertia tensor still counts)")
     com = r.vector(node["com"], _join(key, "com"), 3)
     inertia = inertia_matrix_from_urdf_entries(*r.vector(node["inertia"], _join(key, "inertia"), 6))
+    check_inertia_tensor(r, inertia, _join(key, "inertia"))
+    return Inertial(mass=mass, com=com, inertia=inertia)
+
+
+def check_inertia_tensor(r, inertia, key):
+    """A physical tensor is positive semi-definite (else an error) and its principal moments
+    obey the triangle inequality I1 + I2 >= I3 (else doubtful: r.doubt). Small slack for
+    rounded published data. r: a reader with fail(key, reason) and doubt(key, reason)."""
     principal = np.linalg.eigvalsh(inertia)
-    # A physical tensor is positive semi-definite and its principal moments obey the triangle
-    # inequality I1 + I2 >= I3 (small slack for rounded published data).
     slack = 1e-9 * max(1.0, float(np.max(np.abs(principal))))
     if principal[0] < -slack:
-        r.fail(_join(key, "inertia"), f"must be positive semi-definite, principal moments {principal}")
+        r.fail(key, f"must be positive semi-definite, principal moments {principal}")
     if principal[0] + principal[1] < principal[2] - slack:
-        r.doubt(_join(key, "inertia"),
-                f"principal moments {principal} break the triangle inequality I1 + I2 >= I3")
-    return Inertial(mass=mass, com=com, inertia=inertia)
+        r.doubt(key, f"principal moments {principal} break the triangle inequality I1 + I2 >= I3")
+
+
+class DoubtfulDataReader(_Reader):
+    """fail / doubt for other readers (the URDF loader): collect doubts, warn once."""
+
+    def warn_once(self):
+        if self.doubtful:
+            warnings.warn(RobotDataWarning(self.source, self.doubtful), stacklevel=3)
 
 
 def _read_actuator(r, node, key):

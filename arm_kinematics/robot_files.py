@@ -9,7 +9,8 @@ Sources: a robot YAML file (DESIGN.md), a URDF file (``.urdf``, ``.xml``), a xac
 arguments), or URDF XML given as a string (``robot_description``; xacro markup in it is
 expanded too). ``<visual>`` / ``<collision>`` meshes (``package://`` paths) are never opened.
 A URDF's missing acceleration and jerk limits come from a MoveIt ``joint_limits.yaml`` or from
-named defaults (:mod:`arm_kinematics.joint_limits`).
+named defaults (:mod:`arm_kinematics.joint_limits`). Its inertia tensors get the robot-YAML
+checks (indefinite: error; triangle inequality broken: warning, error under strict).
 """
 import dataclasses
 import os
@@ -20,7 +21,13 @@ from dataclasses import dataclass
 
 from arm_kinematics.joint_limits import complete_limits
 from arm_kinematics.model import RobotModel
-from arm_kinematics.robot_description import RobotDataWarning, RobotDescriptionError, load_description
+from arm_kinematics.robot_description import (
+    DoubtfulDataReader,
+    RobotDataWarning,
+    RobotDescriptionError,
+    check_inertia_tensor,
+    load_description,
+)
 
 DEFAULT_ROBOT = "config/robots/puma560.yaml"
 SOURCE_ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -108,6 +115,7 @@ def load_robot_source(robot=DEFAULT_ROBOT, robot_description="", base_link="", t
                 model = RobotModel(description)
                 return LoadedRobot(model, model.to_urdf(), [str(w.message) for w in caught])
         model, notes = _model_from_urdf(xml, source, base_link, tip_link, joint_limits)
+        _check_urdf_inertias(xml, source, strict)
     return LoadedRobot(model, xml, [str(w.message) for w in caught] + notes)
 
 
@@ -119,6 +127,19 @@ def _model_from_urdf(xml, source, base_link, tip_link, joint_limits):
         raise RobotDescriptionError(source, e.key, e.reason) from None
     description, notes = complete_limits(dataclasses.replace(description, source=source), joint_limits)
     return RobotModel(description, extra_frames=frames), notes
+
+
+def _check_urdf_inertias(xml, source, strict):
+    """The robot-YAML tensor checks on every <inertial> of the URDF (a zero mass is a normal
+    frame link in a URDF, so it is not doubted there)."""
+    from arm_kinematics.urdf import _Urdf
+    u = _Urdf(xml)
+    reader = DoubtfulDataReader(source, strict)
+    for link in u.links:
+        part = u.inertial(link)
+        if part is not None:
+            check_inertia_tensor(reader, part[2], f"link[{link}].inertial.inertia")
+    reader.warn_once()
 
 
 def load_robot(robot=DEFAULT_ROBOT, robot_description="", base_link="", tip_link="", **options):

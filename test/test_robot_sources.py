@@ -191,3 +191,20 @@ def test_bringup_honours_strict_from_its_ros_arguments(tmp_path):
     result = bringup("--robot", path, "--duration", "5", "--", "-p", "strict:=true")
     assert result.returncode == 2 and "joints[0].inertial.mass" in result.stderr
     assert "] started " not in result.stdout + result.stderr
+
+
+def test_urdf_inertias_get_the_same_checks(tmp_path):
+    text = (ROBOTS / "ur5.urdf").read_text()
+    broken = text.replace('ixx="0.004095" ixy="0.0" ixz="0.0" iyy="0.031216803516"',
+                          'ixx="0.004095" ixy="0.0" ixz="0.0" iyy="0.0001"')
+    assert broken != text
+    path = tmp_path / "ur5_broken.urdf"
+    path.write_text(broken)
+    (finding,) = [f for f in check_robot_file(str(path), tip_link="tool0") if "triangle" in f.message]
+    assert finding.severity == "warning" and "link[forearm_link].inertial.inertia" in finding.message
+    (finding,) = check_robot_file(str(path), strict=True, tip_link="tool0")
+    assert finding.severity == "error" and "forearm_link" in finding.message
+    indefinite = text.replace('ixx="0.004095" ixy="0.0"', 'ixx="0.004095" ixy="0.5"')
+    path.write_text(indefinite)
+    (finding,) = check_robot_file(str(path), tip_link="tool0")
+    assert finding.severity == "error" and "positive semi-definite" in finding.message

@@ -14,7 +14,7 @@ from tf2_msgs.msg import TFMessage
 
 from arm_kinematics import RobotModel
 from arm_kinematics.nodes.conversions import transform_from_pose
-from arm_kinematics.robot_files import load_robot
+from arm_kinematics.robot_files import load_robot_source
 
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -62,7 +62,7 @@ def test_tf_composes_to_fk(ros, tmp_path, robot):
     params = {"robot": path}
     if robot.endswith(".urdf"):
         params["tip_link"] = "tool0"
-    model = load_robot(path, tip_link=params.get("tip_link", ""))
+    model = load_robot_source(path, tip_link=params.get("tip_link", "")).model
     assert not np.allclose(model.N_T_T[:3, :3], np.eye(3)) or robot != "puma_tool"
     ros.start("fk_publisher", params)
     tf = []
