@@ -6,6 +6,7 @@ the hash of tf2, robot_state_publisher, ros2_control and MoveIt built from Jazzy
 import importlib.util
 import json
 import pathlib
+import subprocess
 import sys
 
 import pytest
@@ -244,3 +245,22 @@ def test_messages_and_action_round_trip_across_processes(ros):
         "component": [["j2", JointComponentTolerance.ROTATION]], "goal_time": 0.5}
     ros.spin_until(lambda: feedback, 5.0, "the action feedback")
     assert list(feedback[0].feedback.desired.positions) == [0.5, -0.25]
+
+
+def system_has_package(package, caller_prefix_path):
+    """./arm's decision: which prefix outside the venv has `package` in its ament index."""
+    script = (f'eval "$(sed -n "/^system_has_package()/,/^}}/p" "{SOURCE_ROOT / "arm"}")"; '
+              f'VENV="{sys.prefix}"; CALLER_AMENT_PREFIX_PATH="{caller_prefix_path}"; '
+              f'system_has_package {package}')
+    return subprocess.run(["bash", "-c", script], capture_output=True, text=True, timeout=30)
+
+
+def test_setup_uses_a_ros_install_that_has_the_package(tmp_path):
+    ros = tmp_path / "opt_ros_jazzy"
+    (ros / "share/ament_index/resource_index/packages").mkdir(parents=True)
+    (ros / "share/ament_index/resource_index/packages/tf2_msgs").touch()
+    found = system_has_package("tf2_msgs", f"{tmp_path / 'empty'}:{ros}")
+    assert found.returncode == 0 and found.stdout.strip() == str(ros)
+    assert system_has_package("control_msgs", str(ros)).returncode == 1      # built from our copy
+    # the venv itself never counts: that is where our own build lands
+    assert system_has_package("tf2_msgs", sys.prefix).returncode == 1
