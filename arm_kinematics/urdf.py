@@ -10,7 +10,8 @@ URDF states no acceleration or jerk limits: those are +inf (no limit stated); a 
 joint has position limits ±inf. Errors are :class:`RobotDescriptionError` (file, key, reason).
 
 Write (``urdf_from_model``): links link_0..link_n at the model's link frames, one joint per
-model joint, the tool frame, inertials and limits, for ``/robot_description``.
+model joint, the tool frame, inertials and limits, and stick-figure visuals, for
+``/robot_description``.
 """
 import math
 import os
@@ -373,5 +374,7 @@ def urdf_from_model(model):
         ET.SubElement(robot, "link", name=model.tool_frame)
         last = f"link_{model.n}"
         _fixed(robot, f"{last}_to_{model.tool_frame}", last, model.tool_frame, model.N_T_T)
+    from arm_kinematics.urdf_visuals import add_stick_visuals
+    add_stick_visuals(robot)        # so RViz / Foxglove draw it; readers of dynamics ignore them
     ET.indent(robot)
     return '<?xml version="1.0"?>\n' + ET.tostring(robot, encoding="unicode") + "\n"

@@ -1,6 +1,7 @@
 """One description, both ways: RobotModel.to_urdf() (with its MoveIt joint_limits.yaml companion)
 reads back into the same model, and Pinocchio's own URDF parser reads the same robot."""
 import dataclasses
+import xml.etree.ElementTree as ET
 
 import numpy as np
 import pinocchio as pin
@@ -73,3 +74,29 @@ def test_pinocchio_urdf_parser_reads_the_same_robot(path):
     # the limits Pinocchio reads from <limit>
     finite = np.isfinite(model.velocity_limits)
     np.testing.assert_array_equal(pm.velocityLimit[finite], model.velocity_limits[finite])
+
+
+@pytest.mark.parametrize("path", ROBOT_FILES, ids=lambda p: p.rsplit("/", 1)[-1])
+def test_exported_visuals_are_a_stick_figure_through_the_link_origins(path):
+    """Pinocchio's geometry parser reads the visuals; every stick joins two link origins."""
+    model = load(path)
+    text = model.to_urdf()
+    pm = pin.buildModelFromXML(text)
+    geometry = pin.buildGeomFromUrdfString(pm, text, pin.GeometryType.VISUAL)
+    data, gdata = pm.createData(), geometry.createData()
+    pin.framesForwardKinematics(pm, data, pin.neutral(pm))
+    pin.updateGeometryPlacements(pm, data, geometry, gdata)
+    origins = np.array([data.oMf[i].translation for i in range(pm.nframes)
+                        if pm.frames[i].type == pin.FrameType.BODY])
+    sticks = 0
+    for obj, placement in zip(geometry.geometryObjects, gdata.oMg, strict=True):
+        if obj.geometry.__class__.__name__ != "Cylinder":
+            continue
+        half = obj.geometry.halfLength
+        for end in (-half, half):
+            point = placement.act(np.array([0.0, 0.0, end]))
+            assert np.min(np.linalg.norm(origins - point, axis=1)) < 1e-9, obj.name
+        sticks += 1
+    offsets = [np.array([float(v) for v in j.find("origin").get("xyz").split()])
+               for j in ET.fromstring(text).findall("joint")]
+    assert sticks == sum(np.linalg.norm(p) > 1e-9 for p in offsets) > 0   # one per joint offset
