@@ -8,13 +8,9 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from arm_kinematics.urdf import rotation_aligning_z, rpy_from_matrix_urdf
+from arm_kinematics.urdf import _fmt, rotation_aligning_z, rpy_from_matrix_urdf
 
 STICK_RADIUS = 0.015    # m
-
-
-def _fmt(values):
-    return " ".join(repr(float(v)) for v in values)
 
 
 def add_stick_visuals(robot, radius=STICK_RADIUS):
