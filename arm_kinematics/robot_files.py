@@ -142,13 +142,14 @@ def _check_urdf_inertias(xml, source, strict):
     reader.warn_once()
 
 
-def load_robot(robot=DEFAULT_ROBOT, robot_description="", base_link="", tip_link="", **options):
+def load_robot(robot=DEFAULT_ROBOT, robot_description="", base_link="", tip_link="",
+               xacro_arguments=(), joint_limits="", strict=False):
     """RobotModel from a URDF string (robot_description) or a YAML/URDF/xacro file (robot).
 
-    options: xacro_arguments, joint_limits, strict (see :func:`load_robot_source`). Each note
-    becomes one warning.
+    See :func:`load_robot_source` for the options. Each note becomes one warning.
     """
-    loaded = load_robot_source(robot, robot_description, base_link, tip_link, **options)
+    loaded = load_robot_source(robot, robot_description, base_link, tip_link, xacro_arguments,
+                               joint_limits, strict)
     for note in loaded.notes:
         warnings.warn(note, RobotDataWarning if "loaded as given" in note else UserWarning, stacklevel=2)
     return loaded.model

@@ -122,7 +122,14 @@ def test_check_accepts_a_good_file_and_names_the_key_of_a_bad_one(tmp_path, robo
     missing = run_cli(os.environ, "check", str(tmp_path / "nowhere.yaml"), "--json")
     assert missing.returncode == 1 and json.loads(missing.stdout)["ok"] is False
     urdf = ok_json(run_cli(os.environ, "check", str(ROBOTS / "ur5.urdf"), "--json"))
-    assert urdf["dh_convention"] == "urdf" and urdf["joints"][0]["acceleration"] is None   # inf -> null
+    # a URDF states no acceleration limit: the loader's named default a_max = 5·v_max (issue 11)
+    assert urdf["dh_convention"] == "urdf"
+    assert urdf["joints"][0]["acceleration"] == 5.0 * urdf["joints"][0]["velocity"]
+    continuous = tmp_path / "continuous.urdf"       # a continuous joint: lower = -inf -> null
+    continuous.write_text((ROBOTS / "ur5.urdf").read_text().replace(
+        '<joint name="shoulder_pan_joint" type="revolute">',
+        '<joint name="shoulder_pan_joint" type="continuous">'))
+    assert ok_json(run_cli(os.environ, "check", str(continuous), "--json"))["joints"][0]["lower"] is None
 
 
 def test_check_strict_is_passed_to_the_loader_or_refused_clearly(robot_path):
