@@ -5,16 +5,28 @@ Two forms share one state record and one fixed physics step ``dt``:
   as its velocity limit allows in one step — position commands move towards the target at up
   to v_max, velocity commands are integrated (clipped to ±v_max);
 - dynamic (effort interface): the rigid-body dynamics of the robot file with its actuators,
-  q̈ = ABA(q, q̇, τ − b q̇) by Pinocchio (the fastest correct path: the same numbers as our own
-  Newton–Euler, see test_dynamics_pinocchio) with the reflected rotor inertias η² I_m and the
-  friction (b + η² b_m) q̇ + f_c sgn(q̇) of F50, integrated by semi-implicit Euler (Coulomb
-  friction as a non-reversing impulse, see ``DynamicJointSimulator.step``). Efforts are
-  saturated at the effort limits, as a drive would.
+  q̈ = ABA(q, q̇, τ − b q̇, f_ext) by Pinocchio, called directly on preallocated buffers (the
+  same numbers as our own Newton–Euler, see test_dynamics_pinocchio), with the reflected rotor
+  inertias η² I_m and the friction (b + η² b_m) q̇ + f_c sgn(q̇) of F50, integrated by
+  semi-implicit Euler (Coulomb friction as a non-reversing impulse, see
+  ``DynamicJointSimulator.step``). Efforts are saturated at the effort limits, as a drive would.
 Both stop at the position limits (an inelastic end stop: position clamped, velocity zeroed).
+
+Contact (arm_control.contact): in the dynamic form the planes push back on the tool (the contact
+force enters ABA as an external force on the last body, i.e. τ_ext = −Jᵀ F); in the kinematic
+forms they do not, but the wrench of the penetration is still measured.
+
+Brakes (effort interface): a braked joint gets no motor torque and a brake friction equal to its
+effort limit, applied like Coulomb friction: it stops as fast as the effort limit allows and then
+sticks while the load stays below the limit. The brakes are engaged at start-up (a real arm's
+are), on the command timeout, and on an emergency stop; a command releases them, except after an
+emergency stop, which only ``release()`` clears. The kinematic forms hold their position instead.
 """
 from dataclasses import dataclass
 
 import numpy as np
+
+from arm_control.contact import contact_force_B
 
 COMMAND_INTERFACES = ("position", "velocity", "effort")
 
@@ -43,18 +55,41 @@ def check_positions(model, q, what):
     return q
 
 
+class ToolKinematics:
+    """Pose and linear velocity of the tool origin in {B}, by Pinocchio on its own Data."""
+
+    def __init__(self, model):
+        import pinocchio as pin
+
+        from arm_kinematics.pinocchio_model import build_pinocchio_model
+        self.pin = pin
+        self.pin_model = build_pinocchio_model(model)
+        self.data = self.pin_model.createData()
+        self.frame = self.pin_model.getFrameId("tool")
+
+    def pose_velocity(self, q, qd):
+        """(p_B, R_BT, v_B) of the tool origin."""
+        pin = self.pin
+        pin.forwardKinematics(self.pin_model, self.data, q, qd)
+        oMf = pin.updateFramePlacement(self.pin_model, self.data, self.frame)
+        v = pin.getFrameVelocity(self.pin_model, self.data, self.frame, pin.LOCAL_WORLD_ALIGNED)
+        return oMf.translation, oMf.rotation, v.linear
+
+
 class JointSimulator:
-    """What both forms share: the state, the reset, the command bookkeeping, the end stops."""
+    """What both forms share: state, reset, command bookkeeping, end stops, contact, safety."""
 
     command_interfaces = ()
 
-    def __init__(self, model, initial_positions, command_interface):
+    def __init__(self, model, initial_positions, command_interface, planes=()):
         if command_interface not in self.command_interfaces:
             raise ValueError(f"command_interface {command_interface!r}: {type(self).__name__} supports "
                              f"{', '.join(self.command_interfaces)}")
         self.model = model
         self.command_interface = command_interface
         self.initial_positions = check_positions(model, initial_positions, "initial_positions")
+        self.planes = tuple(planes)
+        self.tool = ToolKinematics(model) if self.planes else None
         self.time = 0.0
         self.reset()
 
@@ -62,16 +97,39 @@ class JointSimulator:
         n = self.model.n
         self.state = JointState(self.initial_positions.copy(), np.zeros(n), np.zeros(n))
         self.command_values = self.initial_command()
+        self.emergency_stopped = False
+        self.contact_wrench_T = np.zeros(6)
 
     def command(self, values, mask):
-        """Apply command `values` to the joints where `mask` is True (others keep theirs)."""
+        """Apply command `values` to the joints where `mask` is True (others keep theirs).
+        Returns False (command ignored) while the emergency stop is latched."""
+        if self.emergency_stopped:
+            return False
         self.command_values = self.check_command(np.where(mask, values, self.command_values))
+        return True
+
+    def emergency_stop(self):
+        """Stop now and ignore every command until release()."""
+        self.emergency_stopped = True
+        self.stop()
+
+    def release(self):
+        self.emergency_stopped = False
 
     def end_stops(self, q, qd):
         """Clamp to the position limits; a joint that hits one stops (its velocity is zeroed)."""
         clamped = np.clip(q, self.model.lower, self.model.upper)
         qd = np.where(clamped != q, 0.0, qd)
         return clamped, qd
+
+    def measure_contact(self):
+        """Wrench (f, m) the tool exerts on the planes, in {T}: N, N·m (contact at the tool
+        origin, so the moment is zero)."""
+        if self.tool is None:
+            return self.contact_wrench_T
+        p_B, R_BT, v_B = self.tool.pose_velocity(self.state.position, self.state.velocity)
+        self.contact_wrench_T[:3] = R_BT.T @ contact_force_B(self.planes, p_B, v_B)
+        return self.contact_wrench_T
 
     def run(self, duration, dt):
         """Advance by `duration` s in fixed steps of `dt` s (the last step may be shorter)."""
@@ -94,8 +152,12 @@ class KinematicJointSimulator(JointSimulator):
             return check_positions(self.model, values, "position command")
         return values
 
+    @property
+    def braked(self):
+        return self.emergency_stopped
+
     def stop(self):
-        """Command timeout: hold where the joints are."""
+        """Command timeout and emergency stop: hold where the joints are."""
         self.command_values = (self.state.position.copy() if self.command_interface == "position"
                                else np.zeros(self.model.n))
 
@@ -114,26 +176,33 @@ class KinematicJointSimulator(JointSimulator):
 
 
 class DynamicJointSimulator(JointSimulator):
-    """Effort-driven joints under gravity, inertia, Coriolis forces, friction and rotor inertia."""
+    """Effort-driven joints under gravity, inertia, Coriolis forces, friction, rotor inertia,
+    contact and brakes."""
 
     command_interfaces = ("effort",)
 
-    def __init__(self, model, initial_positions, command_interface="effort"):
-        # Imported here: only the dynamic form needs arm_dynamics (and inertial data).
-        from arm_dynamics import mass_matrix
+    def __init__(self, model, initial_positions, command_interface="effort", planes=()):
+        import pinocchio as pin
+
         from arm_dynamics.actuator import armature_inertias, joint_damping
-        from arm_dynamics.pinocchio_backend import forward_dynamics_pinocchio
+        from arm_kinematics.pinocchio_model import build_pinocchio_model
 
         missing = [j.name for j in model.joints if j.inertial is None]
         if missing:
             raise ValueError(f"the effort interface needs inertial data for every link; "
                              f"missing for joint(s) {', '.join(missing)}")
-        self.mass_matrix, self.forward_dynamics_pinocchio = mass_matrix, forward_dynamics_pinocchio
+        self.pin = pin
+        self.pin_model = build_pinocchio_model(model, with_armature=True)
+        self.data = self.pin_model.createData()
         self.armature = armature_inertias(model)
         self.damping = joint_damping(model)
         self.coulomb = np.array([j.actuator.coulomb_friction if j.actuator else 0.0 for j in model.joints])
-        self.braked = False
-        super().__init__(model, initial_positions, command_interface)
+        # The contact force acts at the tool origin: its placement in the last joint's frame.
+        self.tool_in_joint = pin.SE3(model.post[-1] @ model.N_T_T)
+        self.fext = pin.StdVec_Force()
+        for _ in range(self.pin_model.njoints):
+            self.fext.append(pin.Force.Zero())
+        super().__init__(model, initial_positions, command_interface, planes)
 
     def initial_command(self):
         return np.zeros(self.model.n)
@@ -142,34 +211,46 @@ class DynamicJointSimulator(JointSimulator):
         return np.clip(values, -self.model.effort_limits, self.model.effort_limits)
 
     def command(self, values, mask):
-        self.braked = False
-        super().command(values, mask)
+        accepted = super().command(values, mask)
+        if accepted:
+            self.braked = False
+        return accepted
 
     def stop(self):
-        """Command timeout: brake (hold still, zero effort) until the next command."""
+        """Engage the brakes: zero motor torque, brake friction at the effort limits."""
         self.braked = True
         self.command_values = np.zeros(self.model.n)
-        self.state.velocity = np.zeros(self.model.n)
 
     def reset(self):
-        self.braked = False
         super().reset()
+        self.braked = True        # as at start-up: held until the first command or release()
+
+    def release(self):
+        super().release()
+        self.braked = False
 
     def step(self, dt):
-        """One semi-implicit Euler step. Viscous friction enters the dynamics; Coulomb friction
-        is applied as an impulse that slows each joint towards rest but never reverses it, so a
-        joint whose net torque stays below f_c sticks (an explicit sgn(q̇) term would chatter)."""
-        s = self.state
-        s.effort = self.command_values.copy()
-        if not self.braked:
-            q, qd = s.position, s.velocity
-            qdd = self.forward_dynamics_pinocchio(self.model, q, qd, s.effort - self.damping * qd,
-                                                  with_armature=True)
-            qd_free = qd + qdd * dt
-            if self.coulomb.any():
-                inertia = np.diag(self.mass_matrix(self.model, q, method="pinocchio")) + self.armature
-                slow_down = dt * self.coulomb / inertia
-                qd_free = np.sign(qd_free) * np.maximum(np.abs(qd_free) - slow_down, 0.0)
-            s.position, s.velocity = self.end_stops(q + qd_free * dt, qd_free)
+        """One semi-implicit Euler step. Viscous friction and contact enter the dynamics; Coulomb
+        friction and the brakes are applied as an impulse that slows each joint towards rest but
+        never reverses it, so a joint whose net torque stays below the friction sticks (an
+        explicit sgn(q̇) term would chatter)."""
+        pin, s = self.pin, self.state
+        q, qd = s.position, s.velocity
+        s.effort = np.zeros(self.model.n) if self.braked else self.command_values.copy()
+        tau = s.effort - self.damping * qd
+        if self.tool is not None:
+            f_T = self.measure_contact()[:3]
+            # The environment pushes on the tool with −f (f: what the tool exerts on it).
+            self.fext[self.pin_model.njoints - 1] = self.tool_in_joint.act(pin.Force(-f_T, np.zeros(3)))
+            qdd = pin.aba(self.pin_model, self.data, q, qd, tau, self.fext)
+        else:
+            qdd = pin.aba(self.pin_model, self.data, q, qd, tau)
+        qd_free = qd + qdd * dt
+        friction = self.model.effort_limits + self.coulomb if self.braked else self.coulomb
+        if friction.any():
+            inertia = np.diag(pin.crba(self.pin_model, self.data, q))   # includes the armature
+            slow_down = dt * friction / inertia
+            qd_free = np.sign(qd_free) * np.maximum(np.abs(qd_free) - slow_down, 0.0)
+        s.position, s.velocity = self.end_stops(q + qd_free * dt, qd_free)
         self.time += dt
         return s

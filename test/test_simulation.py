@@ -71,6 +71,7 @@ def test_unforced_frictionless_motion_keeps_its_energy_to_first_order_in_dt(plan
 
     def energy_drift(dt, duration=0.2):
         sim = DynamicJointSimulator(planar, q0)
+        sim.release()          # the brakes are engaged at start-up
         e0 = potential_energy(planar, q0)
         sim.run(duration, dt)
         s = sim.state
@@ -106,9 +107,39 @@ def test_efforts_saturate_at_the_effort_limit_and_the_brake_holds(puma):
     sim.step(1e-3)
     np.testing.assert_allclose(sim.state.effort, puma.effort_limits)
     sim.stop()
+    # The brakes stop the joints at the effort limits (within a few ms from this speed) ...
+    sim.run(0.05, 1e-3)
+    np.testing.assert_array_equal(sim.state.velocity, 0.0)
+    np.testing.assert_array_equal(sim.state.effort, 0.0)
     held = sim.state.position.copy()
+    # ... and hold them against gravity whatever was commanded before.
     sim.run(0.5, 1e-3)
-    np.testing.assert_allclose(sim.state.position, held)
+    np.testing.assert_array_equal(sim.state.position, held)
+
+
+def test_the_brakes_hold_from_start_up_until_the_first_command(puma):
+    q0 = np.array([0.0, -0.5, 0.3, 0.0, 0.4, 0.0])
+    sim = DynamicJointSimulator(puma, q0)
+    sim.run(0.5, 1e-3)
+    np.testing.assert_array_equal(sim.state.position, q0)
+    sim.release()
+    sim.run(0.2, 1e-3)
+    assert np.abs(sim.state.position - q0).max() > 1e-3, "released, the arm falls under gravity"
+
+
+def test_an_emergency_stop_ignores_commands_until_released(puma):
+    q0 = np.array([0.0, -0.5, 0.3, 0.0, 0.4, 0.0])
+    sim = DynamicJointSimulator(puma, q0)
+    six = np.ones(6, dtype=bool)
+    sim.command(gravity_torques(puma, q0), six)
+    sim.emergency_stop()
+    assert not sim.command(np.full(6, 50.0), six)
+    sim.run(0.3, 1e-3)
+    np.testing.assert_array_equal(sim.state.position, q0)
+    sim.release()
+    assert sim.command(gravity_torques(puma, q0) + 3.0 * np.eye(6)[0] * 30.0, six)
+    sim.run(0.3, 1e-3)
+    assert sim.state.position[0] > q0[0] + 1e-3
 
 
 def test_effort_interface_needs_inertial_data(tmp_path):

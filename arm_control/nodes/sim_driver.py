@@ -2,99 +2,128 @@
 
 Subscribes ``/joint_commands`` (sensor_msgs/JointState: the field of the command interface is
 read by joint name; a subset of joints may be commanded), publishes ``/joint_states``
-(reliable; effort = the applied effort in the effort interface) and ``/ft_sensor/wrench`` (zero:
-there is no contact model yet), serves ``~/reset`` (std_srvs/Trigger: joints back to their
-initial positions; time goes on).
+(reliable; effort = the applied effort in the effort interface), ``/ft_sensor/wrench`` (what the
+tool exerts on the contact planes, in the tool frame, optionally with seeded Gaussian noise) and
+``~/status`` (diagnostic_msgs/DiagnosticStatus, transient local: running / braked / emergency
+stop, with the reason and the count of skipped physics steps), serves ``~/reset`` (joints back
+to their initial positions, brakes engaged; time goes on), ``~/emergency_stop`` and
+``~/release`` (std_srvs/Trigger).
 
-Time: ``realtime`` steps the physics in fixed steps of 1/physics_rate against the wall clock
-(stamps from the node clock, so use_sim_time works); ``lockstep`` owns time: it publishes
-``/clock`` and advances by one ``lockstep_period`` per /joint_commands message, then publishes
-/joint_states stamped with the simulated time — a controller and the simulation then run in
-step, deterministically, however slow the machine. A bad command is rejected whole with a
-throttled warning; the joints keep their previous command.
+Time: ``realtime`` steps the physics in fixed steps of 1/physics_rate against the wall clock,
+the steps due since the last tick run in one batch per /joint_states period (stamps from the
+node clock, so use_sim_time works); ``lockstep`` owns time: it publishes ``/clock`` and advances
+by one ``lockstep_period`` per /joint_commands message, then publishes /joint_states stamped with
+the simulated time — a controller and the simulation then run in step, deterministically,
+however slow the machine. A bad command is rejected whole with a throttled warning; the joints
+keep their previous command.
 """
 import time
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState as JointStateMsg
 from std_srvs.srv import Trigger
 
-from arm_control.simulation import (
-    COMMAND_INTERFACES,
-    CommandError,
-    DynamicJointSimulator,
-    KinematicJointSimulator,
-)
-from arm_kinematics.nodes.ros_common import (
-    RELIABLE,
-    JointStateError,
-    declare,
-    declare_robot,
-    positions_from_joint_state,
-    run_node,
-)
+from arm_control.nodes.sim_driver_parameters import declare_driver_parameters
+from arm_control.simulation import CommandError, DynamicJointSimulator, KinematicJointSimulator
+from arm_kinematics.nodes.ros_common import RELIABLE, JointStateError, positions_from_joint_state, run_node
 
-MAX_CATCH_UP_STEPS = 20   # a stalled process skips time rather than run a burst of steps
-
-
-def default_initial_positions(model):
-    """Zero where zero is within the limits, else the middle of the range."""
-    mid = 0.5 * (model.lower + model.upper)
-    return np.where((model.lower <= 0.0) & (model.upper >= 0.0), 0.0, mid)
+MAX_CATCH_UP = 0.25        # s of simulated time one tick may catch up; beyond it time is skipped
+LOCKSTEP_REPEAT = 0.5      # s without commands after which lockstep re-publishes its state
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class SimDriver(Node):
     def __init__(self):
         super().__init__("sim_driver")
-        self.model = declare_robot(self)
-        self.publish_rate = declare(self, "publish_rate", 100.0, "Rate of /joint_states (realtime mode)",
-                                    "Hz", 1.0, 2000.0)
-        self.physics_rate = declare(self, "physics_rate", 1000.0, "Rate of the fixed simulation step", "Hz",
-                                    1.0, 20000.0)
-        interface = declare(self, "command_interface", "position",
-                            "Field of /joint_commands that drives the joints", choices=COMMAND_INTERFACES)
-        self.time_mode = declare(self, "time_mode", "realtime",
-                                 "realtime: steps follow the wall clock; lockstep: one lockstep_period "
-                                 "per /joint_commands message, /clock published",
-                                 choices=("realtime", "lockstep"))
-        self.lockstep_period = declare(self, "lockstep_period", 0.0,
-                                       "Simulated time per command in lockstep; 0 = 1/publish_rate", "s",
-                                       0.0, 10.0) or 1.0 / self.publish_rate
-        self.command_timeout = declare(self, "command_timeout", 0.0,
-                                       "Hold (position/velocity) or brake (effort) when no command arrives "
-                                       "for this long; 0 = never", "s", 0.0, 3600.0)
-        initial = declare(self, "initial_positions", [float("nan")],
-                          "Initial joint positions in the model's joint order; [nan] = zero or mid-range",
-                          "rad | m")
-        q0 = default_initial_positions(self.model) if np.isnan(initial).all() else np.array(initial)
-        simulator = DynamicJointSimulator if interface == "effort" else KinematicJointSimulator
-        self.sim = simulator(self.model, q0, interface)
-        self.dt = 1.0 / self.physics_rate
+        p = declare_driver_parameters(self)
+        self.model, self.time_mode, self.command_timeout = p.model, p.time_mode, p.command_timeout
+        self.publish_rate, self.lockstep_period = p.publish_rate, p.lockstep_period
+        simulator = DynamicJointSimulator if p.command_interface == "effort" else KinematicJointSimulator
+        self.sim = simulator(self.model, p.initial_positions, p.command_interface, p.planes)
+        self.sensor = p.sensor
+        self.dt = 1.0 / p.physics_rate
+        self.skipped_steps = 0
+        self.joint_names = list(self.model.joint_names)
 
         self.state_pub = self.create_publisher(JointStateMsg, "/joint_states", RELIABLE)
         self.wrench_pub = self.create_publisher(WrenchStamped, "/ft_sensor/wrench", RELIABLE)
+        self.status_pub = self.create_publisher(DiagnosticStatus, "~/status", LATCHED)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10) if self.time_mode == "lockstep" else None
         self.create_subscription(JointStateMsg, "/joint_commands", self.on_command, RELIABLE)
         self.create_service(Trigger, "~/reset", self.on_reset)
+        self.create_service(Trigger, "~/emergency_stop", self.on_emergency_stop)
+        self.create_service(Trigger, "~/release", self.on_release)
         self.last_command_time = None
+        self.status = None
+        if self.sim.braked:
+            self.set_status(DiagnosticStatus.WARN, "braked: start-up, holding the initial position "
+                                                   "until the first command or ~/release")
+        else:
+            self.set_status(DiagnosticStatus.OK, "running")
         if self.time_mode == "realtime":
             self.start = None      # set on the first tick: start-up is not simulated time
             self.steps_done = 0
-            self.create_timer(self.dt, self.on_physics_tick)
-            self.create_timer(1.0 / self.publish_rate, self.publish_state)
+            self.create_timer(1.0 / self.publish_rate, self.on_tick)
         else:
-            # Time stands still between commands; repeat the state so late subscribers see it.
-            self.create_timer(0.5, self.publish_state)
+            self.create_timer(LOCKSTEP_REPEAT, self.repeat_state)
+        self.create_timer(1.0, self.publish_status)
         self.get_logger().info(
-            f"{self.model.name}: {self.model.n} joints, {interface} commands, {self.time_mode} time, "
-            f"physics {self.physics_rate:g} Hz" + (f", {self.lockstep_period:g} s per command"
-                                                   if self.time_mode == "lockstep" else
-                                                   f", /joint_states {self.publish_rate:g} Hz"))
+            f"{self.model.name}: {self.model.n} joints, {p.command_interface} commands, {self.time_mode} "
+            f"time, physics {p.physics_rate:g} Hz, {len(p.planes)} contact plane(s)"
+            + (f", {self.lockstep_period:g} s per command" if self.time_mode == "lockstep"
+               else f", /joint_states {self.publish_rate:g} Hz"))
 
+    # ---- safety and status ---------------------------------------------------------------
+    def set_status(self, level, message):
+        """Log and publish a change of the driver's state (not repeated while it lasts)."""
+        if self.status is not None and self.status.message == message:
+            return
+        self.status = DiagnosticStatus(level=level, name="sim_driver", message=message,
+                                       hardware_id=self.model.name)
+        # Two call sites: rclpy's logger refuses one call site with changing severities.
+        if level == DiagnosticStatus.OK:
+            self.get_logger().info(message)
+        else:
+            self.get_logger().warn(message)
+        self.publish_status()
+
+    def publish_status(self):
+        self.status.values = [KeyValue(key="skipped_steps", value=str(self.skipped_steps)),
+                              KeyValue(key="simulated_time", value=f"{self.sim.time:.6f}"),
+                              KeyValue(key="braked", value=str(bool(self.sim.braked)).lower())]
+        self.status_pub.publish(self.status)
+
+    def on_emergency_stop(self, request, response):
+        self.sim.emergency_stop()
+        self.set_status(DiagnosticStatus.ERROR, "emergency stop: braked and latched; commands are "
+                                                "ignored until ~/release")
+        response.success, response.message = True, "emergency stop engaged"
+        return response
+
+    def on_release(self, request, response):
+        self.sim.release()
+        self.set_status(DiagnosticStatus.OK, "running (released by ~/release)")
+        response.success, response.message = True, "released: the joints follow their commands"
+        return response
+
+    def on_reset(self, request, response):
+        self.sim.reset()
+        self.last_command_time = None
+        if self.sim.braked:
+            self.set_status(DiagnosticStatus.WARN, "braked: reset, holding the initial position "
+                                                   "until the next command or ~/release")
+        response.success = True
+        response.message = "joints reset to their initial positions"
+        return response
+
+    # ---- commands and time ---------------------------------------------------------------
     def on_command(self, msg):
         field = self.sim.command_interface
         try:
@@ -102,32 +131,53 @@ class SimDriver(Node):
             mask = ~np.isnan(values)
             if not mask.any():
                 raise JointStateError(f"no {field} values")
-            self.sim.command(np.nan_to_num(values), mask)
+            accepted = self.sim.command(np.nan_to_num(values), mask)
         except (JointStateError, CommandError) as e:
             self.get_logger().warn(f"rejected /joint_commands: {e}", throttle_duration_sec=1.0)
             return
-        self.last_command_time = time.monotonic()
+        if not accepted:
+            self.get_logger().warn("ignored /joint_commands: emergency stop latched (call ~/release)",
+                                   throttle_duration_sec=2.0)
+        else:
+            self.last_command_time = time.monotonic()
+            self.set_status(DiagnosticStatus.OK, "running")
         if self.time_mode == "lockstep":
             self.sim.run(self.lockstep_period, self.dt)
             self.publish_state()
 
-    def on_physics_tick(self):
-        now = time.monotonic()
-        if self.start is None:
-            self.start = now
+    def check_command_timeout(self, now):
         if (self.command_timeout > 0.0 and self.last_command_time is not None
                 and now - self.last_command_time > self.command_timeout):
             self.sim.stop()
             self.last_command_time = None
+            self.set_status(DiagnosticStatus.WARN, f"braked: command timeout (no /joint_commands for "
+                                                   f"{self.command_timeout:g} s); holding")
+
+    def on_tick(self):
+        now = time.monotonic()
+        if self.start is None:
+            self.start = now
+        self.check_command_timeout(now)
         due = int((now - self.start) / self.dt) - self.steps_done
-        if due > MAX_CATCH_UP_STEPS:
+        limit = max(1, int(MAX_CATCH_UP / self.dt))
+        if due > limit:
             self.get_logger().warn(f"simulation fell {due} steps behind the wall clock; skipping "
-                                   f"{due - MAX_CATCH_UP_STEPS}", throttle_duration_sec=5.0)
-            self.steps_done += due - MAX_CATCH_UP_STEPS
-            due = MAX_CATCH_UP_STEPS
+                                   f"{due - limit} (total skipped {self.skipped_steps + due - limit})",
+                                   throttle_duration_sec=5.0)
+            self.skipped_steps += due - limit
+            self.steps_done += due - limit
+            due = limit
         for _ in range(due):
             self.sim.step(self.dt)
         self.steps_done += due
+        self.publish_state()
+
+    def repeat_state(self):
+        """Lockstep: time stands still between commands; repeat the state for late subscribers
+        (not while a controller is answering, which would make it take an extra step)."""
+        self.check_command_timeout(time.monotonic())
+        if self.last_command_time is None or time.monotonic() - self.last_command_time > LOCKSTEP_REPEAT:
+            self.publish_state()
 
     def stamp(self):
         if self.time_mode == "lockstep":
@@ -139,23 +189,19 @@ class SimDriver(Node):
         if self.clock_pub is not None:
             self.clock_pub.publish(Clock(clock=stamp))
         state = self.sim.state
-        msg = JointStateMsg(name=list(self.model.joint_names), position=state.position.tolist(),
+        msg = JointStateMsg(name=self.joint_names, position=state.position.tolist(),
                             velocity=state.velocity.tolist())
         if self.sim.command_interface == "effort":
             msg.effort = state.effort.tolist()
         msg.header.stamp = stamp
         self.state_pub.publish(msg)
+        w = self.sensor.measure(self.sim.measure_contact())
         wrench = WrenchStamped()
         wrench.header.stamp = stamp
         wrench.header.frame_id = self.model.tool_frame
+        wrench.wrench.force.x, wrench.wrench.force.y, wrench.wrench.force.z = (float(v) for v in w[:3])
+        wrench.wrench.torque.x, wrench.wrench.torque.y, wrench.wrench.torque.z = (float(v) for v in w[3:])
         self.wrench_pub.publish(wrench)
-
-    def on_reset(self, request, response):
-        self.sim.reset()
-        self.last_command_time = None
-        response.success = True
-        response.message = "joints reset to their initial positions"
-        return response
 
 
 def main(args=None):

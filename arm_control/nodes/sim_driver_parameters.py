@@ -1,0 +1,76 @@
+"""The sim_driver's parameters, each declared once with its description, unit and range."""
+from dataclasses import dataclass
+
+import numpy as np
+from rclpy.parameter import Parameter
+
+from arm_control.contact import ForceSensor, planes_from_parameters
+from arm_control.simulation import COMMAND_INTERFACES
+from arm_kinematics.nodes.ros_common import declare, declare_robot
+
+
+def default_initial_positions(model):
+    """Zero where zero is within the limits, else the middle of the range."""
+    mid = 0.5 * (model.lower + model.upper)
+    return np.where((model.lower <= 0.0) & (model.upper >= 0.0), 0.0, mid)
+
+
+@dataclass
+class DriverParameters:
+    model: object
+    publish_rate: float
+    physics_rate: float
+    command_interface: str
+    time_mode: str
+    lockstep_period: float
+    command_timeout: float
+    initial_positions: np.ndarray
+    planes: tuple
+    sensor: ForceSensor
+
+
+def _array(node, name, description):
+    """An optional double array (unset = empty), range given in the description."""
+    value = declare(node, name, Parameter.Type.DOUBLE_ARRAY, description, read_only=True)
+    return [] if value is None else list(value)
+
+
+def declare_driver_parameters(node):
+    model = declare_robot(node)
+    publish_rate = declare(node, "publish_rate", 100.0, "Rate of /joint_states (realtime mode); the "
+                           "physics steps due run in one batch per period", "Hz", 1.0, 2000.0)
+    physics_rate = declare(node, "physics_rate", 1000.0, "Rate of the fixed simulation step", "Hz",
+                           1.0, 20000.0)
+    interface = declare(node, "command_interface", "position",
+                        "Field of /joint_commands that drives the joints", choices=COMMAND_INTERFACES)
+    time_mode = declare(node, "time_mode", "realtime",
+                        "realtime: steps follow the wall clock; lockstep: one lockstep_period "
+                        "per /joint_commands message, /clock published", choices=("realtime", "lockstep"))
+    lockstep_period = declare(node, "lockstep_period", 0.0,
+                              "Simulated time per command in lockstep; 0 = 1/publish_rate", "s",
+                              0.0, 10.0) or 1.0 / publish_rate
+    command_timeout = declare(node, "command_timeout", 0.0,
+                              "Hold (position/velocity) or brake (effort) when no command arrives "
+                              "for this long (wall clock); 0 = never", "s", 0.0, 3600.0)
+    initial = declare(node, "initial_positions", [float("nan")],
+                      "Initial joint positions in the model's joint order; [nan] = zero or mid-range",
+                      "rad | m")
+    q0 = default_initial_positions(model) if np.isnan(initial).all() else np.array(initial)
+    planes = planes_from_parameters(
+        _array(node, "contact_plane_points", "Contact planes: a point on each surface in {B}, x y z "
+               "per plane [m] (finite)"),
+        _array(node, "contact_plane_normals", "Contact planes: unit normal of each surface in {B}, "
+               "pointing out of the material, x y z per plane (non-zero; normalised)"),
+        _array(node, "contact_stiffness", "Contact planes: environment stiffness k_e per plane "
+               "[N/m] (> 0); empty = no contact"),
+        _array(node, "contact_damping", "Contact planes: damping per plane [N·s/m] (>= 0; empty = 0)"),
+        _array(node, "contact_friction", "Contact planes: Coulomb friction coefficient per plane "
+               "(>= 0; empty = 0)"))
+    sensor = ForceSensor(
+        declare(node, "ft_force_noise", 0.0, "Standard deviation of the Gaussian noise on each force "
+                "component of /ft_sensor/wrench", "N", 0.0, 1000.0),
+        declare(node, "ft_torque_noise", 0.0, "Standard deviation of the Gaussian noise on each "
+                "torque component of /ft_sensor/wrench", "N·m", 0.0, 1000.0),
+        declare(node, "ft_noise_seed", 0, "Seed of the force sensor's noise generator", "", 0, 2**31 - 1))
+    return DriverParameters(model, publish_rate, physics_rate, interface, time_mode, lockstep_period,
+                            command_timeout, q0, planes, sensor)
