@@ -1,8 +1,14 @@
 """The controllers of Craig's chapters 9–11, pure (no ROS): records in, efforts out.
 
-Modes (``Controller.mode``, the names of arm_controller's ``mode`` parameter):
-``joint_pd`` (:class:`JointPDController`, PD(+I) + gravity), ``computed_torque``
-(:class:`ComputedTorqueController`, F46/F47). Each controller is created once from the
+Modes (``Controller.mode``, the names of arm_controller's ``mode`` parameter) and the
+reference each takes:
+``joint_pd`` (:class:`JointPDController`, PD(+I) + gravity; JointReference), ``computed_torque``
+(:class:`ComputedTorqueController`, F46/F47; JointReference), ``cartesian``
+(:class:`CartesianController`, F56; CartesianReference), ``compliance``
+(:class:`ComplianceController`, F57/F58; JointReference), ``force`` / ``hybrid``
+(:class:`ForceController` / :class:`HybridController`, F51–F55; CartesianReference with
+``wrench_C`` and ``R_B_C``, and ``MeasuredState.wrench_T`` from the force sensor).
+``CONTROLLERS[mode]`` and ``GAINS[mode]`` give the classes by name. Each controller is created once from the
 :class:`arm_kinematics.RobotModel` with its gains record (validated: ValueError naming the
 field); per cycle ``compute(MeasuredState, reference, dt) -> ControlOutput`` never raises — a
 non-finite or mis-sized input gives ``valid=False`` with a ``reason`` (then hold, do not send).
@@ -25,6 +31,15 @@ clears the integrator (or presets it so the first output equals ``tau``: bumples
 >>> ct.compute(MeasuredState(np.full(6, np.nan), np.zeros(6)), reference, 0.001).reason
 'measured q is not 6 finite values'
 """
+from arm_control.controllers.cartesian import (
+    CartesianController,
+    ComplianceController,
+    cartesian_dynamics,
+    joint_stiffness,
+    line_reference,
+    pose_error,
+)
+from arm_control.controllers.force import ForceController, HybridController, selection_matrices
 from arm_control.controllers.joint import ComputedTorqueController, JointPDController
 from arm_control.controllers.model_terms import ControlModel, scaled_model
 from arm_control.controllers.records import (
@@ -39,8 +54,15 @@ from arm_control.controllers.records import (
     MeasuredState,
 )
 
+CONTROLLERS = {c.mode: c for c in (JointPDController, ComputedTorqueController, CartesianController,
+                                    ComplianceController, ForceController, HybridController)}
+GAINS = {"joint_pd": JointPDGains, "computed_torque": ComputedTorqueGains, "cartesian": CartesianGains,
+         "compliance": ComplianceGains, "force": HybridGains, "hybrid": HybridGains}
+
 __all__ = [
-    "ComputedTorqueController", "JointPDController", "ControlModel", "scaled_model",
+    "CONTROLLERS", "GAINS", "CartesianController", "ComplianceController", "cartesian_dynamics",
+    "joint_stiffness", "line_reference", "pose_error", "ForceController", "HybridController",
+    "selection_matrices", "ComputedTorqueController", "JointPDController", "ControlModel", "scaled_model",
     "CartesianGains", "CartesianReference", "ComplianceGains", "ComputedTorqueGains", "ControlOutput",
     "HybridGains", "JointPDGains", "JointReference", "MeasuredState",
 ]

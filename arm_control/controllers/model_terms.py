@@ -24,9 +24,11 @@ from arm_kinematics.pinocchio_model import build_pinocchio_model
 COULOMB_SMOOTHING = 0.01    # rad/s: v_s of the Coulomb compensation tanh(θ̇_d / v_s)
 
 
-def scaled_model(model, mass_factor):
+def scaled_model(model, mass_factor=1.0, friction_factor=1.0):
     """A copy of `model` whose link masses and inertia tensors are multiplied by `mass_factor`
-    (COMs, kinematics, limits and actuators unchanged): a controller's model with a known error.
+    and whose drive friction (b, b_m, f_c) by `friction_factor` (COMs, kinematics, limits, gears
+    and rotor inertias unchanged): a controller's model with a known error, or (friction_factor=0)
+    an arm with ideal drives.
 
     >>> import pathlib
     >>> from arm_kinematics import RobotModel
@@ -35,18 +37,31 @@ def scaled_model(model, mass_factor):
     >>> round(heavy.joints[1].inertial.mass / m.joints[1].inertial.mass, 12), heavy.n
     (1.1, 6)
     """
-    if not (np.isfinite(mass_factor) and mass_factor > 0.0):
-        raise ValueError(f"mass_factor must be finite and > 0, got {mass_factor}")
-    joints = tuple(
-        j if j.inertial is None else dataclasses.replace(
-            j, inertial=dataclasses.replace(j.inertial, mass=j.inertial.mass * mass_factor,
-                                            inertia=np.asarray(j.inertial.inertia) * mass_factor))
-        for j in model.joints)
-    scaled = copy.copy(model)            # kinematic constants are shared (they are read-only)
-    scaled.description = dataclasses.replace(model.description, joints=joints)
-    scaled.joints = joints
-    scaled._kernel = None
-    return scaled
+    for name, value in (("mass_factor", mass_factor), ("friction_factor", friction_factor)):
+        if not (np.isfinite(value) and value >= 0.0) or (name == "mass_factor" and value == 0.0):
+            raise ValueError(f"{name} must be finite and {'> 0' if name == 'mass_factor' else '>= 0'}, "
+                             f"got {value}")
+
+    def scaled(joint):
+        changes = {}
+        if joint.inertial is not None:
+            changes["inertial"] = dataclasses.replace(
+                joint.inertial, mass=joint.inertial.mass * mass_factor,
+                inertia=np.asarray(joint.inertial.inertia) * mass_factor)
+        if joint.actuator is not None:
+            a = joint.actuator
+            changes["actuator"] = dataclasses.replace(
+                a, rotor_damping=a.rotor_damping * friction_factor,
+                viscous_friction=a.viscous_friction * friction_factor,
+                coulomb_friction=a.coulomb_friction * friction_factor)
+        return dataclasses.replace(joint, **changes)
+
+    joints = tuple(scaled(j) for j in model.joints)
+    copy_of_model = copy.copy(model)            # kinematic constants are shared (they are read-only)
+    copy_of_model.description = dataclasses.replace(model.description, joints=joints)
+    copy_of_model.joints = joints
+    copy_of_model._kernel = None
+    return copy_of_model
 
 
 class ControlModel:
