@@ -13,6 +13,7 @@ NODES = {
     "trajectory_server": "arm_control.nodes.trajectory_server:main",
     "ik_server": "arm_kinematics.nodes.ik_server:main",
     "dynamics_server": "arm_dynamics.nodes.dynamics_server:main",
+    "arm_controller": "arm_control.nodes.arm_controller:main",
     "arm_bringup": "arm_control.bringup:main",
 }
 

@@ -21,6 +21,7 @@ import numpy as np
 SUCCESSFUL, INVALID_GOAL, INVALID_JOINTS, OLD_HEADER_TIMESTAMP = 0, -1, -2, -3
 PATH_TOLERANCE_VIOLATED, GOAL_TOLERANCE_VIOLATED = -4, -5
 RUNNING = 1     # not a result: the goal goes on
+FLOAT_EPSILON = float(np.finfo(np.float32).eps)   # the JTC's test of "zero velocity at the end"
 
 
 @dataclass
@@ -133,7 +134,7 @@ def validate_goal(model, goal, now, default_path, default_goal, default_goal_tim
         k, j = np.argwhere(outside)[0]
         raise GoalRejected(INVALID_GOAL, f"point {k}: joint {model.joint_names[j]} = {positions[k, j]:.6g} "
                            f"is outside its limits [{model.lower[j]:.6g}, {model.upper[j]:.6g}]")
-    if velocities is not None and np.any(velocities[-1] != 0.0):
+    if velocities is not None and np.any(np.abs(velocities[-1]) > FLOAT_EPSILON):
         raise GoalRejected(INVALID_GOAL, "the last point's velocities must be zero (the arm must come "
                                          "to rest at the end)")
     if goal.start_time != 0.0 and goal.start_time + times[-1] < now:

@@ -1,0 +1,235 @@
+"""arm_controller: the closed loop on /joint_states (node name ``arm_controller``).
+
+Event-driven: every /joint_states message runs one cycle of arm_control.control_loop and sends
+one /joint_commands message (stamped with the state's stamp) in the driver's command interface,
+and one ``~/controller_state``. Time is the stamps' time base: in lockstep the driver's simulated
+time (so runs are deterministic), otherwise the driver's clock. A non-finite, repeated or
+unusable state is answered by holding (no command), logged and reported on ``~/status``; no
+state for ``state_timeout`` aborts the running goal.
+
+Interfaces: ``~/follow_joint_trajectory`` and ``~/joint_trajectory`` (nodes/trajectory_action.py),
+``~/cartesian_target`` (geometry_msgs/PoseStamped in {B}: a straight line there),
+``~/wrench_target`` (geometry_msgs/WrenchStamped: the force set-point in the constraint frame),
+``~/set_mode`` (arm_interfaces/srv/SetControlMode, bumpless), gains as parameters
+(nodes/controller_parameters.py).
+"""
+import time
+
+import numpy as np
+from arm_interfaces.msg import ControllerState, ErrorCode
+from arm_interfaces.srv import SetControlMode
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import PoseStamped, WrenchStamped
+from rclpy.node import Node
+from rclpy.time import Time
+from sensor_msgs.msg import JointState
+
+from arm_control.control_loop import CartesianLine, ControlLoop
+from arm_control.controllers import CONTROLLERS, JointReference, scaled_model
+from arm_control.nodes.controller_parameters import GainParameters
+from arm_control.nodes.sim_driver import LATCHED
+from arm_control.nodes.trajectory_action import TrajectoryInterface, point
+from arm_control.trajectory_execution import Tolerances
+from arm_kinematics.nodes.conversions import (
+    PoseError,
+    pose_from_transform,
+    transform_from_pose,
+    vector_from_wrench,
+)
+from arm_kinematics.nodes.ros_common import RELIABLE, declare, declare_robot, run_node
+
+MODES = ("hold",) + tuple(CONTROLLERS)
+TRAJECTORY_MODES = ("joint_pd", "computed_torque", "compliance")
+CARTESIAN_MODES = ("cartesian", "force", "hybrid")
+
+
+class ArmController(Node):
+    def __init__(self):
+        super().__init__("arm_controller")
+        self.model = declare_robot(self)
+        self.names = list(self.model.joint_names)
+        mode = declare(self, "mode", "computed_torque", "Control mode at start-up (then ~/set_mode)",
+                       choices=MODES, read_only=True)
+        self.interface = declare(self, "command_interface", "effort", "Field of /joint_commands: the "
+                                 "driver's command interface", choices=("effort", "velocity", "position"),
+                                 read_only=True)
+        scale = declare(self, "model_mass_scale", 1.0, "Scale of every link mass and inertia in the "
+                        "controller's model (1 = exact; 1.1 = a 10 % error)", "", 0.1, 10.0,
+                        read_only=True)
+        self.control_model = self.model if scale == 1.0 else scaled_model(self.model, scale)
+        self.tolerance = {k: declare(self, k, d, text, unit, 0.0, 1e6) for k, d, text, unit in (
+            ("path_position_tolerance", 0.0, "Default path tolerance per joint; 0 = none", "rad | m"),
+            ("goal_position_tolerance", 0.01, "Default goal tolerance per joint; 0 = none", "rad | m"),
+            ("stopped_velocity_tolerance", 0.05, "Default goal velocity tolerance; 0 = none", "rad/s | m/s"),
+            ("goal_time_tolerance", 1.0, "Default time after the end to reach the goal tolerance", "s"),
+            ("state_timeout", 1.0, "No /joint_states for this long (wall clock): abort and report", "s"),
+            ("velocity_feedback", 10.0, "Velocity interface: q̇ = q̇_d + k (q_d − q)", "1/s"),
+            ("cartesian_speed", 0.2, "Peak tool speed of ~/cartesian_target lines", "m/s"),
+            ("cartesian_angular_speed", 0.5, "Peak tool angular speed of ~/cartesian_target", "rad/s"))}
+        self.gain_parameters = GainParameters(self, self.model, self.on_gains)
+        self.add_on_set_parameters_callback(self.gain_parameters.on_set)
+        self.loop = ControlLoop(self.model, {mode: self.make_controller(mode)}, mode)
+        self.wrench_T = None
+        self.last_state_wall = None
+        self.status = ""
+
+        self.command_pub = self.create_publisher(JointState, "/joint_commands", RELIABLE)
+        self.state_pub = self.create_publisher(ControllerState, "~/controller_state", 10)
+        self.status_pub = self.create_publisher(DiagnosticStatus, "~/status", LATCHED)
+        self.create_subscription(JointState, "/joint_states", self.on_state, RELIABLE)
+        self.create_subscription(WrenchStamped, "/ft_sensor/wrench", self.on_wrench, RELIABLE)
+        self.create_subscription(PoseStamped, "~/cartesian_target", self.on_cartesian_target, 10)
+        self.create_subscription(WrenchStamped, "~/wrench_target", self.on_wrench_target, 10)
+        self.create_service(SetControlMode, "~/set_mode", self.on_set_mode)
+        self.trajectories = TrajectoryInterface(self)
+        self.create_timer(0.25, self.watchdog)
+        self.command = JointState(name=self.names)
+        self.controller_state = ControllerState(mode=mode, joint_names=self.names,
+                                                output_interface=self.interface)
+        self.report(DiagnosticStatus.OK, f"{mode}: waiting for /joint_states")
+        self.get_logger().info(f"{self.model.name}: mode {mode}, {self.interface} commands")
+
+    # ---- the loop -----------------------------------------------------------------------
+    def on_state(self, msg):
+        self.last_state_wall = time.monotonic()
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        if list(msg.name) == self.names and len(msg.position) == len(msg.velocity) == len(self.names):
+            q, qd = np.array(msg.position), np.array(msg.velocity)
+        else:
+            return self.report(DiagnosticStatus.WARN, "holding: /joint_states must carry position and "
+                               f"velocity of {', '.join(self.names)} in that order")
+        result = self.loop.cycle(t, q, qd, self.wrench_T)
+        if result.command is None:
+            if not result.reason.startswith("stale"):
+                self.report(DiagnosticStatus.WARN, f"holding: {result.reason}")
+            return
+        self.send(msg.header.stamp, q, result)
+        self.publish_controller_state(msg.header.stamp, q, qd, result)
+        if self.status != "running":
+            self.report(DiagnosticStatus.OK, "running")
+
+    def send(self, stamp, q, result):
+        c, r = self.command, result.reference
+        c.header.stamp = stamp
+        if self.interface == "effort":
+            c.effort = result.command.tolist()
+        elif self.interface == "position":
+            c.position = r.q.tolist() if isinstance(r, JointReference) else q.tolist()
+        else:
+            k = self.tolerance["velocity_feedback"]
+            c.velocity = (r.qd + k * (r.q - q) if isinstance(r, JointReference) else 0.0 * q).tolist()
+        self.command_pub.publish(c)
+
+    def publish_controller_state(self, stamp, q, qd, result):
+        s, r = self.controller_state, result.reference
+        s.header.stamp = stamp
+        s.mode = self.loop.mode
+        s.feedback = point(q, qd)
+        if isinstance(r, JointReference):
+            s.reference = point(r.q, r.qd, r.qdd)
+            s.error = point(r.q - q, r.qd - qd)
+        else:
+            s.tool_pose_reference = pose_from_transform(r.T_B_T)
+        s.output = result.command.tolist()
+        self.state_pub.publish(s)
+
+    def watchdog(self):
+        timeout = self.tolerance["state_timeout"]
+        if self.last_state_wall is not None and time.monotonic() - self.last_state_wall > timeout:
+            if self.loop.trajectory is not None:
+                self.loop.submit_cancel(self.loop.trajectory[0])
+            self.report(DiagnosticStatus.ERROR, f"no /joint_states for {timeout:g} s: holding")
+
+    def report(self, level, message):
+        if message == self.status:
+            return
+        self.status = message
+        if level == DiagnosticStatus.OK:
+            self.get_logger().info(message)
+        else:
+            self.get_logger().warn(message, throttle_duration_sec=1.0)
+        self.status_pub.publish(DiagnosticStatus(level=level, name="arm_controller", message=message))
+
+    # ---- outside the loop ----------------------------------------------------------------
+    def make_controller(self, mode, force_axes=None):
+        law = "computed_torque" if mode == "hold" else mode
+        return CONTROLLERS[law](self.control_model, self.gain_parameters.gains(law, force_axes=force_axes))
+
+    def on_gains(self, mode, gains):
+        self.loop.submit_gains(mode, gains)
+
+    def default_tolerances(self):
+        t, n = self.tolerance, self.model.n
+        path = Tolerances.uniform(n, t["path_position_tolerance"])
+        goal = Tolerances.uniform(n, t["goal_position_tolerance"], t["stopped_velocity_tolerance"])
+        return path, goal, t["goal_time_tolerance"]
+
+    def trajectory_refusal(self):
+        mode = self.loop.mode
+        return "" if mode in TRAJECTORY_MODES else (f"mode {mode} does not follow joint trajectories; "
+                                                    f"~/set_mode one of {', '.join(TRAJECTORY_MODES)}")
+
+    def stamp_from_seconds(self, t):
+        return Time(nanoseconds=int(round(t * 1e9))).to_msg()
+
+    def on_wrench(self, msg):
+        self.wrench_T = vector_from_wrench(msg.wrench)
+
+    def on_wrench_target(self, msg):
+        wrench = vector_from_wrench(msg.wrench)
+        if not np.isfinite(wrench).all():
+            return self.get_logger().warn(f"refused ~/wrench_target: not finite {wrench.tolist()}")
+        self.loop.submit_wrench(wrench)
+
+    def on_cartesian_target(self, msg):
+        if self.loop.mode not in CARTESIAN_MODES:
+            return self.get_logger().warn(f"refused ~/cartesian_target: mode {self.loop.mode}; "
+                                          f"~/set_mode one of {', '.join(CARTESIAN_MODES)}")
+        try:
+            T_goal = transform_from_pose(msg.pose)
+        except PoseError as e:
+            return self.get_logger().warn(f"refused ~/cartesian_target: {e}")
+        t = self.tolerance
+        self.loop.submit_cartesian(CartesianLine(self.model, T_goal, t["cartesian_speed"],
+                                                 t["cartesian_angular_speed"]))
+
+    def on_set_mode(self, request, response):
+        response.previous_mode = self.loop.mode
+        problem = self.mode_refusal(request)
+        if not problem:
+            axes = list(request.force_selection) or None
+            R_B_C = None
+            if request.mode in ("force", "hybrid") and self.loop.last_state is not None:
+                frame = request.constraint_frame or "tool"
+                R_B_C = (np.eye(3) if self.model.is_base_frame(frame)
+                         else self.model.fk(self.loop.last_state.q, frame=frame)[:3, :3])
+            self.loop.submit_mode(request.mode, self.make_controller(request.mode, axes), R_B_C)
+            self.get_logger().info(f"mode {response.previous_mode} -> {request.mode}")
+        response.success = not problem
+        response.error_code = ErrorCode(val=ErrorCode.SUCCESS if not problem else ErrorCode.INVALID_REQUEST,
+                                        message=problem, source="arm_controller")
+        response.message = problem or f"mode {request.mode} (bumpless: holding the measured state)"
+        return response
+
+    def mode_refusal(self, request):
+        if request.mode not in MODES:
+            return f"mode: {request.mode!r} is not one of {', '.join(MODES)}"
+        if self.interface != "effort" and request.mode != "computed_torque":
+            return f"mode: the {self.interface} interface only follows joint references"
+        if len(request.force_selection) not in (0, 6) or any(v > 1 for v in request.force_selection):
+            return f"force_selection: 6 values of 0 or 1 (or none), got {list(request.force_selection)}"
+        frame = request.constraint_frame
+        if frame and frame not in ("tool",) and not self.model.is_base_frame(frame) \
+                and frame not in self.model.frame_names:
+            return f"constraint_frame: unknown frame {frame!r}"
+        if request.mode in ("force", "hybrid") and request.force_selection:
+            return self.gain_parameters.check(request.mode, {}, request.force_selection)
+        return ""
+
+
+def main(args=None):
+    run_node(ArmController, args)
+
+
+if __name__ == "__main__":
+    main()
