@@ -158,8 +158,10 @@ class ControlLoop:
             return r.q, r.qd, r.qdd
         return state.q, np.zeros(self.model.n), np.zeros(self.model.n)
 
-    def cycle(self, t, q, qd, wrench_T=None):
-        """One control cycle at time t (s, the state's stamp) → CycleResult."""
+    def cycle(self, t, q, qd, wrench_T=None, driver_braked=False):
+        """One control cycle at time t (s, the state's stamp) → CycleResult. driver_braked: the
+        driver applies no effort (emergency stop, command timeout): the goal ends, and the
+        reference follows the measured state so nothing jumps or winds up when it lets go."""
         state = MeasuredState(q, qd, wrench_T)
         if not (np.isfinite(q).all() and np.isfinite(qd).all()):
             return CycleResult(None, "the measured state is not finite: holding (no command sent)")
@@ -170,6 +172,11 @@ class ControlLoop:
         if self.reference is None:
             self._hold_here(state)
         self._take_inbox(t, state)
+        if driver_braked:
+            if self.trajectory is not None:
+                self._finish_goal(PATH_TOLERANCE_VIOLATED, "the path cannot be followed: the driver is "
+                                  "braked (emergency stop or command timeout)")
+            self._hold_here(state)
         reference = self.sample_reference(t, state)
         out = self.controller.compute(state, reference, dt or 1e-3)
         if not out.valid:

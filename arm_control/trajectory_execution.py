@@ -71,8 +71,9 @@ class GoalRejected(ValueError):
         self.code = code
 
 
-def _field(points, n, what):
+def _field(points, names, what):
     """(N, n) array of a per-point field, or None when every point leaves it empty."""
+    n = len(names)
     sizes = {len(p) for p in points}
     if sizes == {0}:
         return None
@@ -82,7 +83,7 @@ def _field(points, n, what):
     values = np.array(points, dtype=float)
     if not np.isfinite(values).all():
         k, j = np.argwhere(~np.isfinite(values))[0]
-        raise GoalRejected(INVALID_GOAL, f"point {k}: {what} of joint {j} is not finite")
+        raise GoalRejected(INVALID_GOAL, f"point {k}: {what} of {names[j]} is not finite")
     return values
 
 
@@ -103,7 +104,7 @@ def _tolerances(model, entries, defaults, what):
 
 def validate_goal(model, goal, now, default_path, default_goal, default_goal_time):
     """A ResolvedGoal, or GoalRejected(code, message) naming the field at fault."""
-    names, n = list(goal.joint_names), model.n
+    names = list(goal.joint_names)
     if goal.multi_dof_points:
         raise GoalRejected(INVALID_GOAL, "multi_dof_trajectory is not supported by this controller")
     if len(goal.times) == 0:
@@ -121,11 +122,11 @@ def validate_goal(model, goal, now, default_path, default_goal, default_goal_tim
     if not np.isfinite(times).all() or times[0] < 0.0 or np.any(np.diff(times) <= 0.0):
         raise GoalRejected(INVALID_GOAL, f"time_from_start must be >= 0 and strictly increasing, got "
                                          f"{times.tolist()}")
-    positions = _field(goal.positions, n, "positions")
+    positions = _field(goal.positions, names, "positions")
     if positions is None:
         raise GoalRejected(INVALID_GOAL, "every point needs positions")
-    velocities = _field(goal.velocities, n, "velocities")
-    accelerations = _field(goal.accelerations, n, "accelerations")
+    velocities = _field(goal.velocities, names, "velocities")
+    accelerations = _field(goal.accelerations, names, "accelerations")
     positions = positions[:, order]
     velocities = None if velocities is None else velocities[:, order]
     accelerations = None if accelerations is None else accelerations[:, order]

@@ -70,6 +70,7 @@ class ArmController(Node):
         self.add_on_set_parameters_callback(self.gain_parameters.on_set)
         self.loop = ControlLoop(self.model, {mode: self.make_controller(mode)}, mode)
         self.wrench_T = None
+        self.sent = False
         self.last_state_wall = None
         self.status = ""
 
@@ -98,14 +99,20 @@ class ArmController(Node):
         else:
             return self.report(DiagnosticStatus.WARN, "holding: /joint_states must carry position and "
                                f"velocity of {', '.join(self.names)} in that order")
-        result = self.loop.cycle(t, q, qd, self.wrench_T)
+        # The driver reports the effort it applies: all zero after we sent one = its brakes are on.
+        braked = (self.interface == "effort" and self.sent and len(msg.effort) == len(q)
+                  and not any(msg.effort))
+        if braked:
+            self.report(DiagnosticStatus.WARN, "the driver applies no effort (braked): holding the "
+                                               "measured state")
+        result = self.loop.cycle(t, q, qd, self.wrench_T, braked)
         if result.command is None:
             if not result.reason.startswith("stale"):
                 self.report(DiagnosticStatus.WARN, f"holding: {result.reason}")
             return
         self.send(msg.header.stamp, q, result)
         self.publish_controller_state(msg.header.stamp, q, qd, result)
-        if self.status != "running":
+        if self.status != "running" and not braked:
             self.report(DiagnosticStatus.OK, "running")
 
     def send(self, stamp, q, result):
@@ -119,6 +126,7 @@ class ArmController(Node):
             k = self.tolerance["velocity_feedback"]
             c.velocity = (r.qd + k * (r.q - q) if isinstance(r, JointReference) else 0.0 * q).tolist()
         self.command_pub.publish(c)
+        self.sent = True
 
     def publish_controller_state(self, stamp, q, qd, result):
         s, r = self.controller_state, result.reference

@@ -13,6 +13,7 @@ INVALID_GOAL and "replaced by a new goal", as ros2_controllers does.
 """
 # The one place that names the action type (control_msgs' once the standard interfaces are in).
 from arm_interfaces.action import FollowJointTrajectory
+from arm_interfaces.msg import JointTolerance  # noqa: F401  (re-exported for clients)
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.task import Future
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint

@@ -1,0 +1,130 @@
+"""~/follow_joint_trajectory semantics with real processes (lockstep): every invalid goal gets its
+control_msgs code, a new goal replaces a running one without a jump in the reference, cancel
+holds, an emergency stop mid-motion ends the goal with PATH_TOLERANCE_VIOLATED."""
+import numpy as np
+from arm_interfaces.msg import ControllerState
+from closed_loop_rig import LOCKSTEP, PUMA, Q0, Rig, duration, trajectory_message
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from arm_control.nodes.trajectory_action import JointTolerance
+from arm_control.trajectory.limits import JointLimits
+from arm_control.trajectory.planner import plan
+from arm_control.trajectory_execution import (
+    INVALID_GOAL,
+    INVALID_JOINTS,
+    OLD_HEADER_TIMESTAMP,
+    PATH_TOLERANCE_VIOLATED,
+    SUCCESSFUL,
+)
+from arm_kinematics import RobotModel
+
+MODEL = RobotModel.from_yaml(PUMA)
+NAMES = list(MODEL.joint_names)
+FAR = [1.2, -1.2, 0.6, 0.8, 1.0, 1.0]
+
+
+def move(q_from, q_to, scaling=0.5):
+    return plan("ruckig", np.array(q_from), [np.array(q_to)], JointLimits.from_model(MODEL),
+                velocity_scaling=scaling, acceleration_scaling=scaling, sample_period=0.01)
+
+
+def one_point(names, positions, t=0.5):
+    return JointTrajectory(joint_names=names, points=[
+        JointTrajectoryPoint(positions=positions, time_from_start=duration(t))])
+
+
+def references(rig_states):
+    return np.array([m.reference.positions for m in rig_states])
+
+
+def test_each_invalid_goal_gets_its_code(ros):
+    rig = Rig(ros)
+    old = one_point(NAMES, Q0)
+    old.header.stamp.sec = 0
+    old.header.stamp.nanosec = 100_000_000     # 0.1 s + 0.5 s: ended before now (> 0.6 s)
+    rig.wait_until(0.7)
+    bad = {
+        "no points": (JointTrajectory(joint_names=NAMES), INVALID_GOAL),
+        "unknown joint": (one_point(NAMES[:5] + ["elbow"], Q0), INVALID_JOINTS),
+        "missing joint": (one_point(NAMES[:5], Q0[:5]), INVALID_JOINTS),
+        "duplicate joint": (one_point(NAMES[:5] + NAMES[:1], Q0), INVALID_JOINTS),
+        "outside the limits": (one_point(NAMES, [9.0] + Q0[1:]), INVALID_GOAL),
+        "wrong size": (one_point(NAMES, Q0[:4]), INVALID_GOAL),
+        "not finite": (one_point(NAMES, [float("nan")] + Q0[1:]), INVALID_GOAL),
+        "ended in the past": (old, OLD_HEADER_TIMESTAMP),
+    }
+    times = one_point(NAMES, Q0, 0.5)
+    times.points.append(JointTrajectoryPoint(positions=Q0, time_from_start=duration(0.5)))
+    bad["time not increasing"] = (times, INVALID_GOAL)
+    for label, (trajectory, code) in bad.items():
+        result = rig.result(rig.send(trajectory))
+        print(f"\n{label}: code {result.error_code}: {result.error_string}")
+        assert result.error_code == code, (label, result.error_string)
+        assert result.error_string
+    tolerance = [JointTolerance(name="elbow", position=0.1)]
+    result = rig.result(rig.send(one_point(NAMES, Q0), path_tolerance=tolerance))
+    assert result.error_code == INVALID_GOAL and "elbow" in result.error_string
+    # And a valid one still works afterwards (stamp 0: start now).
+    result = rig.result(rig.send(one_point(NAMES, [0.1] + Q0[1:])))
+    assert result.error_code == SUCCESSFUL, result.error_string
+
+
+def test_a_new_goal_replaces_the_running_one_without_a_jump_and_cancel_holds(ros):
+    rig = Rig(ros)
+    states = []
+    ros.node.create_subscription(ControllerState, "/arm_controller/controller_state", states.append, 100)
+    first = rig.send(trajectory_message(NAMES, move(Q0, FAR)))
+    rig.wait_until(rig.now + 0.5, "half a second into the first move")
+    switch = len(states)
+    q_now = np.array(rig.states[-1][1])
+    second_target = [0.3, -0.6, 0.4, 0.2, 0.5, 0.3]
+    second = rig.send(trajectory_message(NAMES, move(q_now, second_target)))
+    result = rig.result(first)
+    print(f"\nfirst goal: code {result.error_code}: {result.error_string}")
+    assert result.error_code == INVALID_GOAL and "replaced" in result.error_string
+    result = rig.result(second)
+    assert result.error_code == SUCCESSFUL, result.error_string
+    ref = references(states)
+    steps = np.abs(np.diff(ref, axis=0)).max(axis=1)
+    around = steps[max(0, switch - 100):switch + 200]
+    v_step = MODEL.velocity_limits.max() * LOCKSTEP
+    print(f"max reference step around the replacement {around.max():.2e} rad per cycle "
+          f"(v_max·dt = {v_step:.2e} rad)")
+    assert around.max() <= v_step, "no jump in the reference"
+
+    # Cancel mid-motion: the goal ends canceled and the arm holds where it was.
+    handle = rig.send(trajectory_message(NAMES, move(second_target, FAR)))
+    rig.wait_until(rig.now + 0.4, "0.4 s into the third move")
+    cancel = rig.cancel(handle)
+    assert len(cancel.goals_canceling) == 1
+    result = rig.result(handle)
+    assert "canceled" in result.error_string
+    t_cancel = rig.now
+    rig.wait_until(t_cancel + 0.3, "the arm to stop")
+    held = rig.states[-1][1]
+    rig.wait_until(rig.now + 0.5, "half a second of holding")
+    drift = np.abs(rig.states[-1][1] - held).max()
+    print(f"after cancel: holding at {np.round(held, 4).tolist()}, drift over 0.5 s {drift:.2e} rad")
+    assert np.abs(held - np.array(FAR)).max() > 0.05, "stopped short of the cancelled target"
+    assert drift < 1e-3
+
+
+def test_an_emergency_stop_mid_motion_violates_the_path_tolerance(ros):
+    rig = Rig(ros)
+    tolerance = [JointTolerance(name=name, position=0.05) for name in NAMES]
+    handle = rig.send(trajectory_message(NAMES, move(Q0, FAR)), path_tolerance=tolerance)
+    rig.wait_until(rig.now + 0.4, "0.4 s into the move")
+    t_stop = rig.now
+    assert rig.trigger("/sim_driver/emergency_stop").success
+    result = rig.result(handle)
+    print(f"\nemergency stop at {t_stop:.3f} s: code {result.error_code}: {result.error_string}")
+    assert result.error_code == PATH_TOLERANCE_VIOLATED
+    assert "braked" in result.error_string
+    # Latched: the driver ignores the controller until released; then the loop holds.
+    rig.wait_until(rig.now + 0.3)
+    held = rig.states[-1][1]
+    assert rig.trigger("/sim_driver/release").success
+    rig.wait_until(rig.now + 0.5, "half a second after release")
+    drift = np.abs(rig.states[-1][1] - held).max()
+    print(f"released: drift over 0.5 s {drift:.2e} rad")
+    assert drift < 2e-3
