@@ -1,6 +1,8 @@
 """Force control (F52–F55) and hybrid position/force control (F51) against closed forms: the 1-DOF
 mass–spring loop integrated here by RK4 (steady errors f_dist/α and f_dist/(1+α), the critically
 damped step), the selection-matrix semantics, and PUMA 560 closed loops against a 5,000 N/m plane."""
+import dataclasses
+
 import numpy as np
 import pytest
 from robot_samples import ROBOTS
@@ -173,7 +175,9 @@ def test_force_regulation_against_a_plane(ideal_puma):
     d_B = np.array([0.0, 0.0, -4.0, 0.0, 0.0, 0.0])             # 4 N more push, in {B}
     J = controller.model.tool_jacobian(Q0)
     results = {}
-    for name, disturbance in (("none", None), ("4 N", J.T @ d_B)):
+    with_integral = ForceController(ideal_puma, dataclasses.replace(_gains(), k_if=20000.0))
+    for name, disturbance, controller in (("none", None, controller), ("4 N", J.T @ d_B, controller),
+                                          ("4 N, k_if", J.T @ d_B, with_integral)):
         sim = DynamicJointSimulator(ideal_puma, Q0, planes=[_plane_below(ideal_puma, Q0, 0.001)])
         record = run_loop(sim, controller, lambda t: reference, 1.5, 0.001, disturbance=disturbance)
         results[name] = _forces_C(ideal_puma, record)[:, 2]
@@ -185,8 +189,11 @@ def test_force_regulation_against_a_plane(ideal_puma):
     print(f"\nforce regulation 10 N vs 5,000 N/m: steady error {e_none:.2e} N, settles (±0.1 N) in "
           f"{(settle[-1] + 1) * 1e-3:.3f} s; with a 4 N disturbance e_f {e_dist:.4f} N, F54/F55 predict "
           f"{predicted:.4f} N (m = {m:.3f} kg, α = {alpha:.3f})")
+    e_integral = 10.0 - results["4 N, k_if"][-1]
+    print(f"with the force integral k_if = 20,000 1/s³ (beyond Craig's law): e_f {e_integral:.2e} N")
     assert abs(e_none) < 1e-3
     assert e_dist == pytest.approx(predicted, rel=0.03)
+    assert abs(e_integral) < 0.01
 
 
 def test_hybrid_control_slides_along_the_plane_holding_the_normal_force(ideal_puma):

@@ -98,13 +98,27 @@ class HybridController(CartesianController):
         xdot_C = _rotate6(R_B_C.T, twist)
         position_C = _rotate6(R_B_C.T, accel_d + g.kv * ed + g.kp * e)
         e_f = f_d - f_C
-        force_C = practical_force_acceleration(g.environment_stiffness, g.k_pf, g.k_vf, e_f, xdot_C)
         axes = g.force_axes
+        force_C = practical_force_acceleration(g.environment_stiffness, g.k_pf, g.k_vf, e_f, xdot_C)
+        if g.k_if.any():
+            self.force_integral = np.clip(self.force_integral + np.where(axes, e_f * self.dt, 0.0),
+                                          -g.force_integral_limit, g.force_integral_limit)
+            force_C += g.k_if / g.environment_stiffness * self.force_integral
         xdd = _rotate6(R_B_C, np.where(axes, force_C, position_C))
         feedforward = _rotate6(R_B_C, np.where(axes, f_d, 0.0))
         return xdd, feedforward, np.where(axes, e_f, 0.0)
 
+    def __init__(self, model, gains, actuators=True):
+        super().__init__(model, gains, actuators)
+        self.force_integral = np.zeros(6)        # ∫e_f dt in {C} (N·s), only with k_if > 0
+        self.dt = 0.0
+
+    def reset(self, state, tau=None):
+        self.force_integral = np.zeros(6)
+        return super().reset(state, tau)
+
     def _compute(self, q, qd, state, reference, dt):
+        self.dt = dt
         try:
             return super()._compute(q, qd, state, reference, dt)
         except _Unusable as problem:

@@ -107,7 +107,7 @@ class Gains:
             value = np.asarray(getattr(self, name), dtype=float)
             if np.isnan(value).any() or (value < 0.0).any():
                 return f"{type(self).__name__}.{name} must be >= 0 (no NaN), got {value.tolist()}"
-            if name != "integral_limit" and not np.isfinite(value).all():
+            if not name.endswith("integral_limit") and not np.isfinite(value).all():
                 return f"{type(self).__name__}.{name} must be finite, got {value.tolist()}"
         for name in positive:
             value = np.asarray(getattr(self, name), dtype=float)
@@ -211,6 +211,9 @@ class HybridGains(Gains):
     False = position-controlled (S). Position axes: the Cartesian servo kp (1/s²), kv (1/s).
     Force axes, the practical law per axis ẍ* = k_pf k_e⁻¹ e_f − k_vf ẋ with the feedforward
     f_d (F55): k_pf (1/s²), k_vf (1/s), environment_stiffness k_e (N/m, N·m/rad) > 0.
+    k_if (1/s³, default 0 = the textbook law) adds k_if k_e⁻¹ ∫e_f, |∫e_f| ≤ force_integral_limit
+    (N·s): not in Craig's law, it removes the steady error a constant disturbance or the drives'
+    stiction leaves (F54/F55 predict that error for k_if = 0).
     """
 
     kp: np.ndarray
@@ -219,14 +222,19 @@ class HybridGains(Gains):
     k_vf: np.ndarray
     environment_stiffness: np.ndarray
     force_axes: np.ndarray = field(default_factory=lambda: np.array([False, False, True] + [False] * 3))
+    k_if: np.ndarray = 0.0
+    force_integral_limit: np.ndarray = np.inf
+
+    _FIELDS = ("kp", "kv", "k_pf", "k_vf", "environment_stiffness")
 
     def sized(self, n=6):
         axes = np.array(self.force_axes)
         if axes.shape != (6,) or axes.dtype != bool:
             raise ValueError(f"HybridGains.force_axes must be 6 booleans, got {self.force_axes!r}")
-        return HybridGains(*(_vector(getattr(self, f), 6, f"HybridGains.{f}")
-                             for f in ("kp", "kv", "k_pf", "k_vf", "environment_stiffness")),
-                           axes).validate()
+        values = [_vector(getattr(self, f), 6, f"HybridGains.{f}") for f in self._FIELDS]
+        return HybridGains(*values, axes, _vector(self.k_if, 6, "HybridGains.k_if"),
+                           _vector(self.force_integral_limit, 6, "HybridGains.force_integral_limit")).validate()
 
     def check(self):
-        return self._nonnegative("kp", "kv", "k_pf", "k_vf", positive=("environment_stiffness",))
+        return (self._nonnegative("kp", "kv", "k_pf", "k_vf", "k_if", positive=("environment_stiffness",))
+                or self._nonnegative("force_integral_limit"))
