@@ -168,15 +168,15 @@ def _effective_mass(controller, q, axis_B):
 def test_force_regulation_against_a_plane(ideal_puma):
     """10 N against 5,000 N/m: no error without a disturbance; under a constant disturbance force
     d pushing along the normal, the steady error is −d / (1 + α), α = m k_pf / k_e (F54/F55)."""
-    controller = ForceController(ideal_puma, _gains())
+    plain = ForceController(ideal_puma, _gains())
     reference = CartesianReference(ideal_puma.fk(Q0), wrench_C=np.array([0, 0, 10.0, 0, 0, 0]), R_B_C=R_B_C)
-    m = _effective_mass(controller, Q0, np.array([0.0, 0.0, 1.0]))
+    m = _effective_mass(plain, Q0, np.array([0.0, 0.0, 1.0]))
     alpha = m * 400.0 / 5000.0
     d_B = np.array([0.0, 0.0, -4.0, 0.0, 0.0, 0.0])             # 4 N more push, in {B}
-    J = controller.model.tool_jacobian(Q0)
+    J = plain.model.tool_jacobian(Q0)
     results = {}
     with_integral = ForceController(ideal_puma, dataclasses.replace(_gains(), k_if=20000.0))
-    for name, disturbance, controller in (("none", None, controller), ("4 N", J.T @ d_B, controller),
+    for name, disturbance, controller in (("none", None, plain), ("4 N", J.T @ d_B, plain),
                                           ("4 N, k_if", J.T @ d_B, with_integral)):
         sim = DynamicJointSimulator(ideal_puma, Q0, planes=[_plane_below(ideal_puma, Q0, 0.001)])
         record = run_loop(sim, controller, lambda t: reference, 1.5, 0.001, disturbance=disturbance)

@@ -232,8 +232,8 @@ class HybridGains(Gains):
         if axes.shape != (6,) or axes.dtype != bool:
             raise ValueError(f"HybridGains.force_axes must be 6 booleans, got {self.force_axes!r}")
         values = [_vector(getattr(self, f), 6, f"HybridGains.{f}") for f in self._FIELDS]
-        return HybridGains(*values, axes, _vector(self.k_if, 6, "HybridGains.k_if"),
-                           _vector(self.force_integral_limit, 6, "HybridGains.force_integral_limit")).validate()
+        limit = _vector(self.force_integral_limit, 6, "HybridGains.force_integral_limit")
+        return HybridGains(*values, axes, _vector(self.k_if, 6, "HybridGains.k_if"), limit).validate()
 
     def check(self):
         return (self._nonnegative("kp", "kv", "k_pf", "k_vf", "k_if", positive=("environment_stiffness",))
