@@ -23,6 +23,18 @@ def finite_vector(value, size):
     return None
 
 
+def finite_vectors(values, size):
+    """The fast path of the hot loop: True when every value is already a float ndarray of shape
+    (size,) and all are finite (one Python sum over them all: NaN and ±inf propagate)."""
+    shape = (size,)
+    total = 0.0
+    for value in values:
+        if not (isinstance(value, np.ndarray) and value.shape == shape and value.dtype == float):
+            return False
+        total += sum(value.tolist())
+    return math.isfinite(total)
+
+
 def finite_matrix(value, shape):
     try:
         array = np.asarray(value, dtype=float)
@@ -53,7 +65,9 @@ class Controller:
     def compute(self, state, reference, dt):
         """One control cycle → :class:`ControlOutput`. Never raises."""
         n = self.n
-        q, qd = finite_vector(state.q, n), finite_vector(state.qd, n)
+        q, qd = state.q, state.qd
+        if not finite_vectors((q, qd), n):
+            q, qd = finite_vector(q, n), finite_vector(qd, n)
         if q is None or qd is None:
             return ControlOutput.invalid(n, f"measured {'q' if q is None else 'qd'} is not {n} finite values")
         if not (isinstance(dt, (int, float)) and 0.0 < dt < math.inf):

@@ -8,7 +8,7 @@ integration).
 """
 import numpy as np
 
-from arm_control.controllers.base import Controller, finite_vector
+from arm_control.controllers.base import Controller, finite_vector, finite_vectors
 from arm_control.controllers.records import ControlOutput, JointReference
 
 
@@ -23,12 +23,19 @@ class JointServo(Controller):
     def set_gains(self, gains):
         super().set_gains(gains)
         self._bounded = bool(np.isfinite(self.gains.integral_limit).any())
+        self._integrating = bool(self.gains.ki.any())
 
     def hold(self, state):
         return JointReference.hold(state.q)
 
     def reference_arrays(self, reference):
         n = self.n
+        try:
+            arrays = reference.q, reference.qd, reference.qdd
+            if finite_vectors(arrays, n):
+                return arrays, ""
+        except AttributeError:
+            pass
         arrays = [finite_vector(getattr(reference, name, None), n) for name in ("q", "qd", "qdd")]
         for name, array in zip(("q", "qd", "qdd"), arrays, strict=True):
             if array is None:
@@ -38,7 +45,7 @@ class JointServo(Controller):
     def integrate(self, e, dt):
         """∫e dt with the clamp and the conditional integration (see the module docstring)."""
         gains = self.gains
-        if not gains.ki.any():
+        if not self._integrating:
             return self.integral
         step = e * dt
         if self._saturated.any():

@@ -89,10 +89,10 @@ class ControlModel:
 
     def inverse_dynamics(self, q, qd, qdd, qd_reference):
         """M(θ) θ̈ + V(θ, θ̇) + G(θ) + friction compensation (F46's α θ̈ + β), one RNEA call."""
-        tau = pin.rnea(self.pin_model, self.data, q, qd, qdd).copy()
+        tau = pin.rnea(self.pin_model, self.data, q, qd, qdd)          # data.tau: a view, reused
         if self.has_friction:
-            tau += self.damping * qd + self.coulomb * np.tanh(qd_reference / COULOMB_SMOOTHING)
-        return tau
+            return tau + self.damping * qd + self.coulomb * np.tanh(qd_reference * (1.0 / COULOMB_SMOOTHING))
+        return tau.copy()
 
     def gravity(self, q):
         """G(θ) (``computeGeneralizedGravity``)."""

@@ -1,0 +1,104 @@
+"""Compute time per cycle of every controller mode on the PUMA 560, next to Pinocchio's own
+CRBA + nonLinearEffects and RNEA called directly from Python on the same states in the same run
+(the floor any model-based law in Python stands on), and a 6-element numpy add (the machine's
+load: it takes ~0.3 µs on an idle core).
+
+Target: computed torque ≤ 50 µs per cycle. Figures only; nothing here passes or fails on time.
+Run: `./arm bench controllers`.
+"""
+import pathlib
+import time
+
+import numpy as np
+import pinocchio as pin
+
+from arm_control.controllers import (
+    CartesianController,
+    CartesianGains,
+    CartesianReference,
+    ComplianceController,
+    ComplianceGains,
+    ComputedTorqueController,
+    ComputedTorqueGains,
+    ForceController,
+    HybridController,
+    HybridGains,
+    JointPDController,
+    JointPDGains,
+    JointReference,
+    MeasuredState,
+)
+from arm_kinematics import RobotModel
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+STATES = 200
+REPEATS = 7
+TARGET_US = {"computed_torque": 50.0}
+
+
+def _sweep_us(function, items):
+    start = time.perf_counter()
+    for args in items:
+        function(*args)
+    return 1e6 * (time.perf_counter() - start) / len(items)
+
+
+def _interleaved_us(functions, repeats=REPEATS):
+    """Median over `repeats` rounds of the mean time of one call of each (function, items), the
+    functions taking turns within each round so that a load spike on the shared machine hits them
+    alike (the ratios are steadier than the absolute figures)."""
+    rounds = [[_sweep_us(f, items) for f, items in functions] for _ in range(repeats)]
+    return [float(np.median(column)) for column in zip(*rounds, strict=True)]
+
+
+def _mark(name, value):
+    target = TARGET_US.get(name)
+    if target is None:
+        return ""
+    return f"  (target <= {target:.0f} us: {'met' if value <= target else 'MISSED'})"
+
+
+def run():
+    model = RobotModel.from_yaml(ROOT / "config" / "robots" / "puma560.yaml")
+    rng = np.random.default_rng(0)
+    q0 = np.array([0.2, -0.7, -0.6, 0.3, -0.9, 0.4])
+    Q = q0 + rng.uniform(-0.3, 0.3, (STATES, 6))
+    QD = rng.uniform(-1.0, 1.0, (STATES, 6))
+    wrench = np.array([0.0, 0.0, 10.0, 0.0, 0.0, 0.0])
+    states = [MeasuredState(q, qd, wrench) for q, qd in zip(Q, QD, strict=True)]
+    joint_refs = [JointReference(q + 0.01, qd, np.ones(6)) for q, qd in zip(Q, QD, strict=True)]
+    cart_refs = [CartesianReference(model.fk(q + 0.01), np.full(6, 0.1), np.ones(6),
+                                    np.array([0, 0, 10.0, 0, 0, 0])) for q in Q]
+    hybrid = HybridGains(kp=900.0, kv=60.0, k_pf=400.0, k_vf=76.0, environment_stiffness=5000.0)
+    controllers = {
+        "joint_pd": (JointPDController(model, JointPDGains(kp=4000.0, kv=150.0, ki=100.0)), joint_refs),
+        "computed_torque": (ComputedTorqueController(
+            model, ComputedTorqueGains.from_bandwidth(30.0, integral=True)), joint_refs),
+        "cartesian": (CartesianController(model, CartesianGains.from_bandwidth(30.0)), cart_refs),
+        "compliance": (ComplianceController(model, ComplianceGains(2000.0, 20.0)), joint_refs),
+        "force": (ForceController(model, hybrid), cart_refs),
+        "hybrid": (HybridController(model, hybrid), cart_refs),
+    }
+    pin_model = controllers["computed_torque"][0].model.pin_model
+    data = pin_model.createData()
+    a, b = np.ones(6), np.ones(6)
+    print(f"robot: {model.name} ({model.n} joints), {STATES} states, median of {REPEATS} interleaved rounds")
+    pairs = list(zip(Q, QD, strict=True))
+    def crba_nle(q, v):
+        return pin.crba(pin_model, data, q), pin.nonLinearEffects(pin_model, data, q, v)
+    reference = [(lambda: a + b, [()] * STATES), (crba_nle, pairs),
+                 (lambda q, v: pin.rnea(pin_model, data, q, v, v), pairs)]
+    modes = []
+    for controller, references in controllers.values():
+        out = controller.compute(states[0], references[0], 0.001)
+        assert out.valid, out.reason                     # a broken bench must not print figures
+        modes.append((lambda s, r, c=controller: c.compute(s, r, 0.001),
+                      list(zip(states, references, strict=True))))
+    figures = _interleaved_us(reference + modes)
+    load, crba_nle_us, rnea = figures[:3]
+    print(f"numpy_add_6 (machine load reference, ~0.3 us idle): {load:.2f} us")
+    print(f"pinocchio_crba_plus_nonlinear_effects_direct: {crba_nle_us:.2f} us")
+    print(f"pinocchio_rnea_direct: {rnea:.2f} us")
+    for mode, us in zip(controllers, figures[3:], strict=True):
+        print(f"controller_{mode}_compute: {us:.2f} us ({us / crba_nle_us:.1f} x crba+nle, "
+              f"{us / load:.0f} numpy adds){_mark(mode, us)}")
