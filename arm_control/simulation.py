@@ -181,7 +181,11 @@ class DynamicJointSimulator(JointSimulator):
 
     command_interfaces = ("effort",)
 
-    def __init__(self, model, initial_positions, command_interface="effort", planes=()):
+    def __init__(self, model, initial_positions, command_interface="effort", planes=(),
+                 disturbance_torque=None, disturbance_wrench_B=None):
+        """disturbance_torque (n, N·m | N) adds to the motor torques; disturbance_wrench_B (6: N,
+        N·m in {B}, about the tool origin) is a force the environment applies to the tool —
+        constant disturbances of the control tests (F47, F54, F58)."""
         import pinocchio as pin
 
         from arm_dynamics.actuator import armature_inertias, joint_damping
@@ -202,7 +206,13 @@ class DynamicJointSimulator(JointSimulator):
         self.fext = pin.StdVec_Force()
         for _ in range(self.pin_model.njoints):
             self.fext.append(pin.Force.Zero())
+        self.disturbance_torque = np.zeros(model.n) if disturbance_torque is None else \
+            np.asarray(disturbance_torque, float)
+        self.disturbance_wrench_B = None if disturbance_wrench_B is None or not np.any(disturbance_wrench_B) \
+            else np.asarray(disturbance_wrench_B, float)
         super().__init__(model, initial_positions, command_interface, planes)
+        if self.disturbance_wrench_B is not None and self.tool is None:
+            self.tool = ToolKinematics(model)
 
     def initial_command(self):
         return np.zeros(self.model.n)
@@ -237,11 +247,16 @@ class DynamicJointSimulator(JointSimulator):
         pin, s = self.pin, self.state
         q, qd = s.position, s.velocity
         s.effort = np.zeros(self.model.n) if self.braked else self.command_values.copy()
-        tau = s.effort - self.damping * qd
+        tau = s.effort + self.disturbance_torque - self.damping * qd
         if self.tool is not None:
-            f_T = self.measure_contact()[:3]
-            # The environment pushes on the tool with −f (f: what the tool exerts on it).
-            self.fext[self.pin_model.njoints - 1] = self.tool_in_joint.act(pin.Force(-f_T, np.zeros(3)))
+            # The environment pushes on the tool with −f (f: what the tool exerts on it), in {T}.
+            on_tool_T = np.concatenate((-self.measure_contact()[:3], np.zeros(3)))
+            if self.disturbance_wrench_B is not None:
+                R_BT = self.tool.pose_velocity(q, qd)[1]
+                on_tool_T += np.concatenate((R_BT.T @ self.disturbance_wrench_B[:3],
+                                             R_BT.T @ self.disturbance_wrench_B[3:]))
+            force = pin.Force(on_tool_T[:3], on_tool_T[3:])
+            self.fext[self.pin_model.njoints - 1] = self.tool_in_joint.act(force)
             qdd = pin.aba(self.pin_model, self.data, q, qd, tau, self.fext)
         else:
             qdd = pin.aba(self.pin_model, self.data, q, qd, tau)

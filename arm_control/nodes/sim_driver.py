@@ -31,6 +31,7 @@ from std_srvs.srv import Trigger
 
 from arm_control.nodes.sim_driver_parameters import declare_driver_parameters
 from arm_control.simulation import CommandError, DynamicJointSimulator, KinematicJointSimulator
+from arm_kinematics.nodes.conversions import wrench_from_vector
 from arm_kinematics.nodes.ros_common import RELIABLE, JointStateError, positions_from_joint_state, run_node
 
 MAX_CATCH_UP = 0.25        # s of simulated time one tick may catch up; beyond it time is skipped
@@ -45,8 +46,11 @@ class SimDriver(Node):
         p = declare_driver_parameters(self)
         self.model, self.time_mode, self.command_timeout = p.model, p.time_mode, p.command_timeout
         self.publish_rate, self.lockstep_period = p.publish_rate, p.lockstep_period
-        simulator = DynamicJointSimulator if p.command_interface == "effort" else KinematicJointSimulator
-        self.sim = simulator(self.model, p.initial_positions, p.command_interface, p.planes)
+        if p.command_interface == "effort":
+            self.sim = DynamicJointSimulator(self.model, p.initial_positions, "effort", p.planes,
+                                             p.disturbance_torque, p.disturbance_wrench_B)
+        else:
+            self.sim = KinematicJointSimulator(self.model, p.initial_positions, p.command_interface, p.planes)
         self.sensor = p.sensor
         self.dt = 1.0 / p.physics_rate
         self.skipped_steps = 0
@@ -102,6 +106,7 @@ class SimDriver(Node):
 
     def on_emergency_stop(self, request, response):
         self.sim.emergency_stop()
+        self.last_command_time = None
         self.set_status(DiagnosticStatus.ERROR, "emergency stop: braked and latched; commands are "
                                                 "ignored until ~/release")
         response.success, response.message = True, "emergency stop engaged"
@@ -147,7 +152,7 @@ class SimDriver(Node):
 
     def check_command_timeout(self, now):
         if (self.command_timeout > 0.0 and self.last_command_time is not None
-                and now - self.last_command_time > self.command_timeout):
+                and now - self.last_command_time > self.command_timeout and not self.sim.emergency_stopped):
             self.sim.stop()
             self.last_command_time = None
             self.set_status(DiagnosticStatus.WARN, f"braked: command timeout (no /joint_commands for "
@@ -188,6 +193,11 @@ class SimDriver(Node):
         stamp = self.stamp()
         if self.clock_pub is not None:
             self.clock_pub.publish(Clock(clock=stamp))
+        # The wrench first: a controller woken by the state then most likely has the matching one.
+        wrench = WrenchStamped(wrench=wrench_from_vector(self.sensor.measure(self.sim.measure_contact())))
+        wrench.header.stamp = stamp
+        wrench.header.frame_id = self.model.tool_frame
+        self.wrench_pub.publish(wrench)
         state = self.sim.state
         msg = JointStateMsg(name=self.joint_names, position=state.position.tolist(),
                             velocity=state.velocity.tolist())
@@ -195,13 +205,6 @@ class SimDriver(Node):
             msg.effort = state.effort.tolist()
         msg.header.stamp = stamp
         self.state_pub.publish(msg)
-        w = self.sensor.measure(self.sim.measure_contact())
-        wrench = WrenchStamped()
-        wrench.header.stamp = stamp
-        wrench.header.frame_id = self.model.tool_frame
-        wrench.wrench.force.x, wrench.wrench.force.y, wrench.wrench.force.z = (float(v) for v in w[:3])
-        wrench.wrench.torque.x, wrench.wrench.torque.y, wrench.wrench.torque.z = (float(v) for v in w[3:])
-        self.wrench_pub.publish(wrench)
 
 
 def main(args=None):

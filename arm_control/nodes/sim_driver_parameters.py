@@ -27,6 +27,8 @@ class DriverParameters:
     initial_positions: np.ndarray
     planes: tuple
     sensor: ForceSensor
+    disturbance_torque: np.ndarray | None
+    disturbance_wrench_B: np.ndarray | None
 
 
 def _array(node, name, description):
@@ -72,5 +74,14 @@ def declare_driver_parameters(node):
         declare(node, "ft_torque_noise", 0.0, "Standard deviation of the Gaussian noise on each "
                 "torque component of /ft_sensor/wrench", "N·m", 0.0, 1000.0),
         declare(node, "ft_noise_seed", 0, "Seed of the force sensor's noise generator", "", 0, 2**31 - 1))
+    torque = _array(node, "disturbance_torque", "Effort interface: constant disturbance added to "
+                    "each joint's motor torque, in the model's joint order [N·m | N]; empty = none")
+    wrench = _array(node, "disturbance_wrench", "Effort interface: constant wrench the environment "
+                    "applies to the tool, fx fy fz nx ny nz in {B} about the tool origin [N, N·m]; "
+                    "empty = none")
+    for name, values, size in (("disturbance_torque", torque, model.n), ("disturbance_wrench", wrench, 6)):
+        if values and (len(values) != size or not np.isfinite(values).all()):
+            raise ValueError(f"parameter {name!r} needs {size} finite values, got {values}")
     return DriverParameters(model, publish_rate, physics_rate, interface, time_mode, lockstep_period,
-                            command_timeout, q0, planes, sensor)
+                            command_timeout, q0, planes, sensor, np.array(torque) if torque else None,
+                            np.array(wrench) if wrench else None)
