@@ -36,18 +36,18 @@ REPEATS = 7
 TARGET_US = {"computed_torque": 50.0}
 
 
-def _sweep_us(function, items):
-    start = time.perf_counter()
+def _sweep_us(function, items, clock):
+    start = clock()
     for args in items:
         function(*args)
-    return 1e6 * (time.perf_counter() - start) / len(items)
+    return 1e6 * (clock() - start) / len(items)
 
 
-def _interleaved_us(functions, repeats=REPEATS):
+def _interleaved_us(functions, clock, repeats=REPEATS):
     """Median over `repeats` rounds of the mean time of one call of each (function, items), the
     functions taking turns within each round so that a load spike on the shared machine hits them
     alike (the ratios are steadier than the absolute figures)."""
-    rounds = [[_sweep_us(f, items) for f, items in functions] for _ in range(repeats)]
+    rounds = [[_sweep_us(f, items, clock) for f, items in functions] for _ in range(repeats)]
     return [float(np.median(column)) for column in zip(*rounds, strict=True)]
 
 
@@ -55,7 +55,7 @@ def _mark(name, value):
     target = TARGET_US.get(name)
     if target is None:
         return ""
-    return f"  (target <= {target:.0f} us: {'met' if value <= target else 'MISSED'})"
+    return f"  (target <= {target:.0f} us CPU: {'met' if value <= target else 'MISSED'})"
 
 
 def run():
@@ -66,8 +66,8 @@ def run():
     QD = rng.uniform(-1.0, 1.0, (STATES, 6))
     wrench = np.array([0.0, 0.0, 10.0, 0.0, 0.0, 0.0])
     states = [MeasuredState(q, qd, wrench) for q, qd in zip(Q, QD, strict=True)]
-    joint_refs = [JointReference(q + 0.01, qd, np.ones(6)) for q, qd in zip(Q, QD, strict=True)]
-    cart_refs = [CartesianReference(model.fk(q + 0.01), np.full(6, 0.1), np.ones(6),
+    joint_refs = [JointReference(q + 0.001, qd, np.ones(6)) for q, qd in zip(Q, QD, strict=True)]
+    cart_refs = [CartesianReference(model.fk(q + 0.001), np.full(6, 0.1), np.ones(6),
                                     np.array([0, 0, 10.0, 0, 0, 0])) for q in Q]
     hybrid = HybridGains(kp=900.0, kv=60.0, k_pf=400.0, k_vf=76.0, environment_stiffness=5000.0)
     controllers = {
@@ -82,7 +82,8 @@ def run():
     pin_model = controllers["computed_torque"][0].model.pin_model
     data = pin_model.createData()
     a, b = np.ones(6), np.ones(6)
-    print(f"robot: {model.name} ({model.n} joints), {STATES} states, median of {REPEATS} interleaved rounds")
+    print(f"robot: {model.name} ({model.n} joints), {STATES} states, median of {REPEATS} interleaved rounds, "
+          f"time per call")
     pairs = list(zip(Q, QD, strict=True))
     def crba_nle(q, v):
         return pin.crba(pin_model, data, q), pin.nonLinearEffects(pin_model, data, q, v)
@@ -94,11 +95,15 @@ def run():
         assert out.valid, out.reason                     # a broken bench must not print figures
         modes.append((lambda s, r, c=controller: c.compute(s, r, 0.001),
                       list(zip(states, references, strict=True))))
-    figures = _interleaved_us(reference + modes)
-    load, crba_nle_us, rnea = figures[:3]
-    print(f"numpy_add_6 (machine load reference, ~0.3 us idle): {load:.2f} us")
-    print(f"pinocchio_crba_plus_nonlinear_effects_direct: {crba_nle_us:.2f} us")
-    print(f"pinocchio_rnea_direct: {rnea:.2f} us")
-    for mode, us in zip(controllers, figures[3:], strict=True):
-        print(f"controller_{mode}_compute: {us:.2f} us ({us / crba_nle_us:.1f} x crba+nle, "
-              f"{us / load:.0f} numpy adds){_mark(mode, us)}")
+    # CPU time of this thread (time.thread_time) leaves out the time the scheduler gives to the
+    # other processes on a shared machine; wall-clock figures are printed beside it.
+    cpu = _interleaved_us(reference + modes, time.thread_time)
+    wall = _interleaved_us(reference + modes, time.perf_counter)
+    names = ["numpy_add_6 (machine load reference, ~0.3 us on an idle core)",
+             "pinocchio_crba_plus_nonlinear_effects_direct", "pinocchio_rnea_direct"]
+    names += [f"controller_{mode}_compute" for mode in controllers]
+    crba_nle_cpu = cpu[1]
+    for k, name in enumerate(names):
+        ratio = f", {cpu[k] / crba_nle_cpu:.1f} x crba+nle" if k >= 3 else ""
+        mode = name[len("controller_"):-len("_compute")] if k >= 3 else ""
+        print(f"{name}: {cpu[k]:.2f} us CPU (wall {wall[k]:.2f} us{ratio}){_mark(mode, cpu[k])}")

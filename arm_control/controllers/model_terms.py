@@ -81,6 +81,7 @@ class ControlModel:
         self.data = self.pin_model.createData()
         self.tool_id = self.pin_model.getFrameId("tool")
         self.effort_limits = np.array(model.effort_limits, dtype=float)
+        self.negative_limits = -self.effort_limits
         self.damping = joint_damping(model) if actuators else np.zeros(self.n)
         coulomb = [j.actuator.coulomb_friction if (actuators and j.actuator) else 0.0 for j in model.joints]
         self.coulomb = np.array(coulomb, dtype=float)
@@ -126,5 +127,5 @@ class ControlModel:
         limit = self.effort_limits
         saturated = np.abs(tau) > limit
         if saturated.any():
-            tau = np.clip(tau, -limit, limit)
+            tau = np.maximum(np.minimum(tau, limit), self.negative_limits)   # np.clip: 5× slower here
         return tau, saturated
