@@ -9,6 +9,8 @@ forms the three terms explicitly, for the tests and for diagnostics).
 The pose error e = [p_d − p; log(R_d Rᵀ)] is in {B} (orientation as an angle-axis vector),
 ė = [v_d; ω_d] − J θ̇. J is the geometric Jacobian of the tool origin, [v; ω] in {B}.
 """
+import math
+
 import numpy as np
 import pinocchio as pin
 
@@ -101,6 +103,8 @@ class CartesianController(Controller):
         tau = self.model.inverse_dynamics(q, qd, solved[:, 0], solved[:, 1])
         if F_feedforward is not None:
             tau += J.T @ F_feedforward
+        if not math.isfinite(sum(tau.tolist())):
+            return ControlOutput.invalid(self.n, "the Jacobian is too close to singular here")
         return self.output(tau, error=e, error_rate=ed, force_error=force_error)
 
 

@@ -70,7 +70,8 @@ def selection_matrices(force_axes):
 
 
 def _rotate6(R, v):
-    return np.concatenate((R @ v[:3], R @ v[3:]))
+    """[R v_lin; R v_ang] of a twist or wrench (one matmul over the (2, 3) view)."""
+    return (v.reshape(2, 3) @ R.T).reshape(6)
 
 
 class HybridController(CartesianController):
