@@ -4,7 +4,6 @@ J̇θ̇ by finite differences, the compliance displacement K_px⁻¹ F at static
 straight-line closed loop on the PUMA 560."""
 import numpy as np
 import pytest
-from robot_samples import ROBOTS
 
 from arm_control.controllers import (
     CartesianController,
@@ -18,25 +17,15 @@ from arm_control.controllers import (
     joint_stiffness,
     line_reference,
     pose_error,
-    scaled_model,
 )
 from arm_control.controllers.closed_loop import run_loop
 from arm_control.simulation import DynamicJointSimulator
 from arm_dynamics import gravity_torques, inverse_dynamics, mass_matrix
-from arm_kinematics import RobotModel
 from arm_kinematics.rotations import matrix_from_axis_angle
 
+pytest_plugins = ("controller_samples",)      # the puma and ideal_puma fixtures
+
 Q0 = np.array([0.2, -0.7, -0.6, 0.3, -0.9, 0.4])
-
-
-@pytest.fixture(scope="module")
-def puma():
-    return RobotModel.from_yaml(ROBOTS / "puma560.yaml")
-
-
-@pytest.fixture(scope="module")
-def ideal_puma(puma):
-    return scaled_model(puma, 1.0, friction_factor=0.0)
 
 
 def _states(rng, count):

@@ -5,7 +5,6 @@ import dataclasses
 
 import numpy as np
 import pytest
-from robot_samples import ROBOTS
 
 from arm_control.contact import ContactPlane
 from arm_control.controllers import (
@@ -17,7 +16,6 @@ from arm_control.controllers import (
     HybridGains,
     MeasuredState,
     line_reference,
-    scaled_model,
     selection_matrices,
 )
 from arm_control.controllers.closed_loop import run_loop
@@ -30,7 +28,8 @@ from arm_control.controllers.force import (
     steady_state_force_error,
 )
 from arm_control.simulation import DynamicJointSimulator
-from arm_kinematics import RobotModel
+
+pytest_plugins = ("controller_samples",)      # the puma and ideal_puma fixtures
 
 M, K_E, K_PF = 2.0, 5000.0, 2000.0          # kg, N/m, 1/s²: α = m k_pf / k_e = 0.8
 
@@ -100,11 +99,6 @@ def test_selection_matrices():
     np.testing.assert_array_equal(np.diag(S_prime), [0, 0, 1, 0, 0, 1])
     np.testing.assert_array_equal(S + S_prime, np.eye(6))
     np.testing.assert_array_equal(S @ S_prime, np.zeros((6, 6)))
-
-
-@pytest.fixture(scope="module")
-def ideal_puma():
-    return scaled_model(RobotModel.from_yaml(ROBOTS / "puma560.yaml"), 1.0, friction_factor=0.0)
 
 
 Q0 = np.array([0.0, -0.8, -0.2, 0.0, -0.9, 0.0])

@@ -3,7 +3,6 @@ the partitioned law, the static error a PD leaves under a constant disturbance, 
 M, V, G as a second formulation, and PUMA 560 closed loops in the pure simulator."""
 import numpy as np
 import pytest
-from robot_samples import ROBOTS
 
 from arm_control.controllers import (
     ComputedTorqueController,
@@ -19,21 +18,11 @@ from arm_control.simulation import DynamicJointSimulator
 from arm_control.trajectory import JointLimits, RuckigInput, plan_ruckig
 from arm_dynamics import inverse_dynamics, mass_matrix
 from arm_dynamics.actuator import armature_inertias, joint_damping
-from arm_kinematics import RobotModel
+
+pytest_plugins = ("controller_samples",)      # the puma and ideal_puma fixtures
 
 Q0 = np.array([0.0, -0.5, -1.0, 0.0, 0.4, 0.0])
 Q1 = np.array([0.8, -1.0, -0.3, 0.5, -0.3, 0.6])
-
-
-@pytest.fixture(scope="module")
-def puma():
-    return RobotModel.from_yaml(ROBOTS / "puma560.yaml")
-
-
-@pytest.fixture(scope="module")
-def ideal_puma(puma):
-    """The PUMA with ideal drives (gears and rotor inertias kept, no friction)."""
-    return scaled_model(puma, 1.0, friction_factor=0.0)
 
 
 def test_gains_are_validated_naming_the_field():

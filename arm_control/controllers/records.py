@@ -8,6 +8,7 @@ Conventions (SI, as everywhere in the suite):
   a force set-point ``CartesianReference.wrench_C`` is in the constraint frame {C}, whose
   orientation in {B} is ``CartesianReference.R_B_C`` (^B_C R; default: {B}'s axes).
 """
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -93,6 +94,16 @@ class Gains:
     """Base of the per-mode gain records: ``check()`` returns '' or the reason naming the field;
     ``validate()`` raises ValueError with it (and returns the record, so it chains)."""
 
+    _JOINT = ()      # fields with one value per joint (a number is broadcast)
+    _AXIS = ()       # fields with one value per Cartesian axis [x y z rx ry rz]
+
+    def sized(self, n):
+        """A validated copy with every per-joint field n long and every per-axis field 6 long."""
+        name = type(self).__name__
+        changes = {f: _vector(getattr(self, f), n, f"{name}.{f}") for f in self._JOINT}
+        changes.update({f: _vector(getattr(self, f), 6, f"{name}.{f}") for f in self._AXIS})
+        return dataclasses.replace(self, **changes).validate()
+
     def check(self):
         raise NotImplementedError
 
@@ -117,33 +128,31 @@ class Gains:
 
 
 @dataclass
-class JointPDGains(Gains):
+class JointServoGains(Gains):
+    """Per-joint kp, kv, ki and the bound |∫e| ≤ integral_limit (rad·s) of a joint servo."""
+
+    kp: np.ndarray
+    kv: np.ndarray
+    ki: np.ndarray = 0.0
+    integral_limit: np.ndarray = np.inf
+
+    _JOINT = ("kp", "kv", "ki", "integral_limit")
+
+    def check(self):
+        return self._nonnegative(*self._JOINT)
+
+
+@dataclass
+class JointPDGains(JointServoGains):
     """Independent-joint PD(+I) with gravity compensation: τ = K_p e + K_v ė + K_i ∫e + G(θ).
 
     kp N·m/rad, kv N·m·s/rad, ki N·m/(rad·s) (per joint); integral_limit rad·s bounds |∫e|."""
 
-    kp: np.ndarray
-    kv: np.ndarray
-    ki: np.ndarray = 0.0
-    integral_limit: np.ndarray = np.inf
-
-    def sized(self, n):
-        return JointPDGains(*(_vector(getattr(self, f), n, f"JointPDGains.{f}")
-                              for f in ("kp", "kv", "ki", "integral_limit"))).validate()
-
-    def check(self):
-        return self._nonnegative("kp", "kv", "ki", "integral_limit")
-
 
 @dataclass
-class ComputedTorqueGains(Gains):
+class ComputedTorqueGains(JointServoGains):
     """Servo gains of the partitioned law θ̈* = θ̈_d + K_v ė + K_p e + K_i ∫e (F46, F47), in the
     unit-mass system: kp 1/s², kv 1/s, ki 1/s³; integral_limit rad·s bounds |∫e|."""
-
-    kp: np.ndarray
-    kv: np.ndarray
-    ki: np.ndarray = 0.0
-    integral_limit: np.ndarray = np.inf
 
     @classmethod
     def from_bandwidth(cls, bandwidth, integral=False, integral_limit=np.inf):
@@ -153,13 +162,6 @@ class ComputedTorqueGains(Gains):
         if integral:
             return cls(3.0 * w**2, 3.0 * w, w**3, integral_limit)
         return cls(w**2, 2.0 * w, 0.0 * w, integral_limit)
-
-    def sized(self, n):
-        return ComputedTorqueGains(*(_vector(getattr(self, f), n, f"ComputedTorqueGains.{f}")
-                                     for f in ("kp", "kv", "ki", "integral_limit"))).validate()
-
-    def check(self):
-        return self._nonnegative("kp", "kv", "ki", "integral_limit")
 
 
 @dataclass
@@ -175,9 +177,7 @@ class CartesianGains(Gains):
         w = np.asarray(bandwidth, dtype=float)
         return cls(w**2, 2.0 * w)
 
-    def sized(self, n=6):
-        return CartesianGains(_vector(self.kp, 6, "CartesianGains.kp"),
-                              _vector(self.kv, 6, "CartesianGains.kv")).validate()
+    _AXIS = ("kp", "kv")
 
     def check(self):
         return self._nonnegative("kp", "kv")
@@ -193,9 +193,8 @@ class ComplianceGains(Gains):
     damping: np.ndarray
     frame: str = "base"
 
-    def sized(self, n):
-        return ComplianceGains(_vector(self.stiffness, 6, "ComplianceGains.stiffness"),
-                               _vector(self.damping, n, "ComplianceGains.damping"), self.frame).validate()
+    _JOINT = ("damping",)
+    _AXIS = ("stiffness",)
 
     def check(self):
         if self.frame not in ("base", "tool"):
@@ -225,15 +224,13 @@ class HybridGains(Gains):
     k_if: np.ndarray = 0.0
     force_integral_limit: np.ndarray = np.inf
 
-    _FIELDS = ("kp", "kv", "k_pf", "k_vf", "environment_stiffness")
+    _AXIS = ("kp", "kv", "k_pf", "k_vf", "environment_stiffness", "k_if", "force_integral_limit")
 
-    def sized(self, n=6):
+    def sized(self, n):
         axes = np.array(self.force_axes)
         if axes.shape != (6,) or axes.dtype != bool:
             raise ValueError(f"HybridGains.force_axes must be 6 booleans, got {self.force_axes!r}")
-        values = [_vector(getattr(self, f), 6, f"HybridGains.{f}") for f in self._FIELDS]
-        limit = _vector(self.force_integral_limit, 6, "HybridGains.force_integral_limit")
-        return HybridGains(*values, axes, _vector(self.k_if, 6, "HybridGains.k_if"), limit).validate()
+        return dataclasses.replace(super().sized(n), force_axes=axes)
 
     def check(self):
         return (self._nonnegative("kp", "kv", "k_pf", "k_vf", "k_if", positive=("environment_stiffness",))
