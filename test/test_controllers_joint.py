@@ -52,6 +52,26 @@ def test_bad_input_gives_an_invalid_output_not_an_exception(puma):
     assert ct.compute(good, ref, 0.001).valid
 
 
+def test_pd_law_is_the_servo_plus_newton_euler_gravity(puma):
+    gains = JointPDGains(kp=[400, 500, 300, 50, 40, 30], kv=[20, 25, 15, 2, 2, 1], ki=[10, 0, 0, 0, 0, 1])
+    pd = JointPDController(puma, gains)
+    q, qd = Q0 + 0.1, np.linspace(-0.3, 0.3, 6)
+    ref = JointReference(Q0, np.zeros(6), np.zeros(6))
+    out = pd.compute(MeasuredState(q, qd), ref, 0.002)
+    e = Q0 - q
+    expected = gains.kp * e - np.array(gains.kv) * qd + np.array(gains.ki) * e * 0.002 + \
+        inverse_dynamics(puma, q, np.zeros(6), np.zeros(6))
+    np.testing.assert_allclose(out.tau, expected, rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(out.integral, e * 0.002)         # ∫e of every joint (diagnostic)
+
+
+def test_bad_gains_are_refused_and_the_old_ones_kept(puma):
+    pd = JointPDController(puma, JointPDGains(100.0, 10.0))
+    with pytest.raises(ValueError, match="JointPDGains.kp must be >= 0"):
+        pd.set_gains(JointPDGains(kp=[100, 100, -5, 100, 100, 100], kv=10.0))
+    np.testing.assert_array_equal(pd.gains.kp, np.full(6, 100.0))
+
+
 def test_computed_torque_is_M_times_servo_plus_V_plus_G(puma):
     # second formulation: our Newton–Euler M, V + G plus the drive model of F50 written out
     rng = np.random.default_rng(46)

@@ -19,7 +19,7 @@ import numpy as np
 import pinocchio as pin
 
 from arm_dynamics.actuator import joint_damping
-from arm_kinematics.pinocchio_model import build_pinocchio_model
+from arm_dynamics.pinocchio_backend import pinocchio_model_data
 
 COULOMB_SMOOTHING = 0.01    # rad/s: v_s of the Coulomb compensation tanh(θ̇_d / v_s)
 
@@ -77,8 +77,8 @@ class ControlModel:
                              f"joint(s) {', '.join(missing)}")
         self.robot = model
         self.n = model.n
-        self.pin_model = build_pinocchio_model(model, with_armature=actuators)
-        self.data = self.pin_model.createData()
+        # the backend's cached Pinocchio model of this RobotModel, with a Data of our own
+        self.pin_model, self.data = pinocchio_model_data(model, with_armature=actuators, fresh=True)
         self.tool_id = self.pin_model.getFrameId("tool")
         self.effort_limits = np.array(model.effort_limits, dtype=float)
         self.negative_limits = -self.effort_limits
