@@ -166,6 +166,8 @@ def test_reset_is_bumpless(puma):
         np.testing.assert_allclose(out.tau, last_tau, atol=1e-6)
         controller.reset(state)
         assert not controller.integral.any()
+        with pytest.raises(ValueError, match="reset needs the measured q"):
+            controller.reset(MeasuredState(np.full(6, np.nan), np.zeros(6)))
 
 
 def _ruckig_move(model):

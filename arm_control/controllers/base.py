@@ -87,6 +87,10 @@ class Controller:
     def reset(self, state, tau=None):
         """Bumpless switch into this controller: clear its memory and return the hold reference
         (the measured pose). ``tau`` (the efforts last sent, optional) presets the integrator
-        where there is one, so that the first output equals it."""
+        where there is one, so that the first output equals it. Outside the loop: a non-finite
+        or mis-sized measured q raises ValueError."""
+        q = getattr(state, "q", None)
+        if finite_vector(q, self.n) is None:
+            raise ValueError(f"reset needs the measured q as {self.n} finite values, got {q!r}")
         self.integral = np.zeros(self.n)
         return self.hold(state)
