@@ -4,6 +4,7 @@ J̇θ̇ by finite differences, the compliance displacement K_px⁻¹ F at static
 straight-line closed loop on the PUMA 560."""
 import numpy as np
 import pytest
+from controller_samples import ideal_puma_model, puma_model
 
 from arm_control.controllers import (
     CartesianController,
@@ -23,8 +24,6 @@ from arm_control.simulation import DynamicJointSimulator
 from arm_dynamics import gravity_torques, inverse_dynamics, mass_matrix
 from arm_kinematics.rotations import matrix_from_axis_angle
 
-pytest_plugins = ("controller_samples",)      # the puma and ideal_puma fixtures
-
 Q0 = np.array([0.2, -0.7, -0.6, 0.3, -0.9, 0.4])
 
 
@@ -34,8 +33,9 @@ def _states(rng, count):
         yield q, rng.uniform(-1.0, 1.0, 6)
 
 
-def test_cartesian_mass_matrix_is_the_inverse_of_J_Minv_JT(puma):
+def test_cartesian_mass_matrix_is_the_inverse_of_J_Minv_JT():
     """F56: M_x = J⁻ᵀ M J⁻¹ equals (J M⁻¹ Jᵀ)⁻¹, with M from our Newton–Euler and J from our model."""
+    puma = puma_model()
     control = ControlModel(puma, actuators=False)
     for q, qd in _states(np.random.default_rng(56), 5):
         M_x, _, _ = cartesian_dynamics(control, q, qd)
@@ -50,9 +50,10 @@ def _jdot_qd(model, q, qd, h=1e-6):
     return (model.jacobian(q + h * qd) - model.jacobian(q - h * qd)) @ qd / (2 * h)
 
 
-def test_V_x_and_G_x_reproduce_the_joint_space_dynamics(puma):
+def test_V_x_and_G_x_reproduce_the_joint_space_dynamics():
     """F56: Jᵀ (M_x ẍ + V_x + G_x) with ẍ = J θ̈ + J̇ θ̇ equals Newton–Euler's τ for any θ̈, and
     G_x = J⁻ᵀ G."""
+    puma = puma_model()
     rng = np.random.default_rng(57)
     control = ControlModel(puma, actuators=False)
     for q, qd in _states(rng, 5):
@@ -65,7 +66,8 @@ def test_V_x_and_G_x_reproduce_the_joint_space_dynamics(puma):
         np.testing.assert_allclose(J.T @ G_x, gravity_torques(puma, q), atol=1e-9)
 
 
-def test_cartesian_law_is_JT_times_the_decoupled_force(puma):
+def test_cartesian_law_is_JT_times_the_decoupled_force():
+    puma = puma_model()
     control = ControlModel(puma, actuators=False)
     gains = CartesianGains(kp=[400, 500, 600, 100, 120, 140], kv=[40, 45, 50, 20, 22, 24])
     controller = CartesianController(puma, gains, actuators=False)
@@ -83,8 +85,9 @@ def test_cartesian_law_is_JT_times_the_decoupled_force(puma):
         np.testing.assert_allclose(out.error, e, atol=1e-12)
 
 
-def test_cartesian_target_is_reached_along_a_straight_line(ideal_puma):
+def test_cartesian_target_is_reached_along_a_straight_line():
     """A 15 cm line with a 0.3 rad turn in 1.2 s: max deviation from the line and final error."""
+    ideal_puma = ideal_puma_model()
     T_0 = ideal_puma.fk(Q0)
     T_1 = T_0.copy()
     T_1[:3, 3] += [0.08, -0.1, 0.06]
@@ -103,8 +106,9 @@ def test_cartesian_target_is_reached_along_a_straight_line(ideal_puma):
     assert deviation < 1e-3 and final[:3].max() < 1e-4 and final[3:].max() < 1e-3
 
 
-def test_joint_stiffness_maps_cartesian_stiffness(puma):
+def test_joint_stiffness_maps_cartesian_stiffness():
     """F57: a small δθ gives τ = Jᵀ K_px J δθ, the torque that balances the wrench K_px J δθ."""
+    puma = puma_model()
     J = puma.jacobian(Q0)
     K = np.array([2000.0, 3000.0, 4000.0, 50.0, 60.0, 70.0])
     dtheta = np.random.default_rng(3).uniform(-1e-3, 1e-3, 6)
@@ -112,10 +116,11 @@ def test_joint_stiffness_maps_cartesian_stiffness(puma):
 
 
 @pytest.mark.parametrize("frame", ["base", "tool"])
-def test_compliance_displacement_is_the_inverse_stiffness_times_the_wrench(ideal_puma, frame):
+def test_compliance_displacement_is_the_inverse_stiffness_times_the_wrench(frame):
     """F58 at rest: under a wrench F_ext applied to the tool the arm settles where the law's torque
     balances G + Jᵀ F_tool (F_tool = −F_ext, what the tool exerts); the tool has moved by
     K_px⁻¹ F_ext (per axis, in the stiffness frame) within 2 %. Equilibrium by Newton's method."""
+    ideal_puma = ideal_puma_model()
     K = np.array([2000.0, 4000.0, 3000.0, 80.0, 60.0, 100.0])
     controller = ComplianceController(ideal_puma, ComplianceGains(K, damping=5.0, frame=frame))
     F_ext = np.array([5.0, -6.0, 4.0, 0.15, -0.12, 0.1])        # N, N·m, in the stiffness frame
@@ -146,9 +151,10 @@ def test_compliance_displacement_is_the_inverse_stiffness_times_the_wrench(ideal
     np.testing.assert_allclose(displacement, predicted, rtol=0.02)
 
 
-def test_compliance_against_a_plane_in_the_pure_simulator(ideal_puma):
+def test_compliance_against_a_plane_in_the_pure_simulator():
     """Dynamic check: the tool, soft along z of {B} (K_z = 2,000 N/m), held 5 mm inside a
     5,000 N/m plane, settles where the contact force F and the displacement δ satisfy δ = F / K_z."""
+    ideal_puma = ideal_puma_model()
     from arm_control.contact import ContactPlane
 
     T_d = ideal_puma.fk(Q0)

@@ -5,6 +5,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from controller_samples import ideal_puma_model
 
 from arm_control.contact import ContactPlane
 from arm_control.controllers import (
@@ -28,8 +29,6 @@ from arm_control.controllers.force import (
     steady_state_force_error,
 )
 from arm_control.simulation import DynamicJointSimulator
-
-pytest_plugins = ("controller_samples",)      # the puma and ideal_puma fixtures
 
 M, K_E, K_PF = 2.0, 5000.0, 2000.0          # kg, N/m, 1/s²: α = m k_pf / k_e = 0.8
 
@@ -110,9 +109,10 @@ def _gains(force_axes=(False, False, True, False, False, False), k_pf=400.0, m=1
                        environment_stiffness=5000.0, force_axes=np.array(force_axes))
 
 
-def test_hybrid_selection_semantics(ideal_puma):
+def test_hybrid_selection_semantics():
     """F51: on a force axis of {C} the pose reference has no effect; on a position axis the
     measured force has none; with no force axis the law is the Cartesian one."""
+    ideal_puma = ideal_puma_model()
     theta = 0.4                                     # a constraint frame turned about z of {B}
     c, s = np.cos(theta), np.sin(theta)
     R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ R_B_C
@@ -159,9 +159,10 @@ def _effective_mass(controller, q, axis_B):
     return 1.0 / (axis_B @ Lambda_inv[:3, :3] @ axis_B)
 
 
-def test_force_regulation_against_a_plane(ideal_puma):
+def test_force_regulation_against_a_plane():
     """10 N against 5,000 N/m: no error without a disturbance; under a constant disturbance force
     d pushing along the normal, the steady error is −d / (1 + α), α = m k_pf / k_e (F54/F55)."""
+    ideal_puma = ideal_puma_model()
     plain = ForceController(ideal_puma, _gains())
     reference = CartesianReference(ideal_puma.fk(Q0), wrench_C=np.array([0, 0, 10.0, 0, 0, 0]), R_B_C=R_B_C)
     m = _effective_mass(plain, Q0, np.array([0.0, 0.0, 1.0]))
@@ -190,8 +191,9 @@ def test_force_regulation_against_a_plane(ideal_puma):
     assert abs(e_integral) < 0.01
 
 
-def test_hybrid_control_slides_along_the_plane_holding_the_normal_force(ideal_puma):
+def test_hybrid_control_slides_along_the_plane_holding_the_normal_force():
     """Position on x, y of {C} (a 6 cm line in 1.5 s), 10 N on z, Coulomb friction μ = 0.2."""
+    ideal_puma = ideal_puma_model()
     plane = ContactPlane(ideal_puma.fk(Q0)[:3, 3] + [0.0, 0.0, 0.002], np.array([0.0, 0.0, 1.0]), 5000.0,
                          damping=20.0, friction=0.2)
     controller = HybridController(ideal_puma, _gains())

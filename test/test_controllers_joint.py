@@ -3,6 +3,7 @@ the partitioned law, the static error a PD leaves under a constant disturbance, 
 M, V, G as a second formulation, and PUMA 560 closed loops in the pure simulator."""
 import numpy as np
 import pytest
+from controller_samples import ideal_puma_model, puma_model
 
 from arm_control.controllers import (
     ComputedTorqueController,
@@ -18,8 +19,6 @@ from arm_control.simulation import DynamicJointSimulator
 from arm_control.trajectory import JointLimits, RuckigInput, plan_ruckig
 from arm_dynamics import inverse_dynamics, mass_matrix
 from arm_dynamics.actuator import armature_inertias, joint_damping
-
-pytest_plugins = ("controller_samples",)      # the puma and ideal_puma fixtures
 
 Q0 = np.array([0.0, -0.5, -1.0, 0.0, 0.4, 0.0])
 Q1 = np.array([0.8, -1.0, -0.3, 0.5, -0.3, 0.6])
@@ -38,7 +37,8 @@ def test_gains_are_validated_naming_the_field():
     assert np.allclose(np.poly([-10.0] * 3), [1.0, g.kv, g.kp, g.ki])
 
 
-def test_bad_input_gives_an_invalid_output_not_an_exception(puma):
+def test_bad_input_gives_an_invalid_output_not_an_exception():
+    puma = puma_model()
     ct = ComputedTorqueController(puma, ComputedTorqueGains.from_bandwidth(20.0))
     good = MeasuredState(Q0, np.zeros(6))
     ref = JointReference.hold(Q0)
@@ -52,7 +52,8 @@ def test_bad_input_gives_an_invalid_output_not_an_exception(puma):
     assert ct.compute(good, ref, 0.001).valid
 
 
-def test_pd_law_is_the_servo_plus_newton_euler_gravity(puma):
+def test_pd_law_is_the_servo_plus_newton_euler_gravity():
+    puma = puma_model()
     gains = JointPDGains(kp=[400, 500, 300, 50, 40, 30], kv=[20, 25, 15, 2, 2, 1], ki=[10, 0, 0, 0, 0, 1])
     pd = JointPDController(puma, gains)
     q, qd = Q0 + 0.1, np.linspace(-0.3, 0.3, 6)
@@ -65,14 +66,16 @@ def test_pd_law_is_the_servo_plus_newton_euler_gravity(puma):
     np.testing.assert_allclose(out.integral, e * 0.002)         # ∫e of every joint (diagnostic)
 
 
-def test_bad_gains_are_refused_and_the_old_ones_kept(puma):
+def test_bad_gains_are_refused_and_the_old_ones_kept():
+    puma = puma_model()
     pd = JointPDController(puma, JointPDGains(100.0, 10.0))
     with pytest.raises(ValueError, match="JointPDGains.kp must be >= 0"):
         pd.set_gains(JointPDGains(kp=[100, 100, -5, 100, 100, 100], kv=10.0))
     np.testing.assert_array_equal(pd.gains.kp, np.full(6, 100.0))
 
 
-def test_computed_torque_is_M_times_servo_plus_V_plus_G(puma):
+def test_computed_torque_is_M_times_servo_plus_V_plus_G():
+    puma = puma_model()
     # second formulation: our Newton–Euler M, V + G plus the drive model of F50 written out
     rng = np.random.default_rng(46)
     gains = ComputedTorqueGains(kp=[100, 200, 300, 400, 500, 600], kv=[20, 25, 30, 35, 40, 45])
@@ -91,10 +94,11 @@ def test_computed_torque_is_M_times_servo_plus_V_plus_G(puma):
 
 
 @pytest.mark.parametrize("integral", [False, True])
-def test_exact_model_error_follows_the_closed_form(ideal_puma, integral):
+def test_exact_model_error_follows_the_closed_form(integral):
     """F46/F47: with the exact model each joint's error obeys ë + K_v ė + K_p e (+ K_i ∫e) = 0.
     From rest with e(0) = e0: e0 (1 + ωt) e^{−ωt} (double pole), e0 (1 + ωt − ω²t²) e^{−ωt}
     (triple pole)."""
+    ideal_puma = ideal_puma_model()
     w, dt = 20.0, 0.0005
     e0 = np.array([0.01, -0.015, 0.015, 0.05, -0.04, 0.03])     # small enough not to saturate
     sim = DynamicJointSimulator(ideal_puma, Q0)
@@ -115,8 +119,9 @@ def test_exact_model_error_follows_the_closed_form(ideal_puma, integral):
     assert (np.abs(wrong.error - closed_form).max(axis=0) / np.abs(e0)).max() > 0.05
 
 
-def test_integral_term_removes_a_constant_disturbance(ideal_puma):
+def test_integral_term_removes_a_constant_disturbance():
     """F47: a PD servo settles at M kp e = −d (e = θ_d − θ); the integral term drives e to 0."""
+    ideal_puma = ideal_puma_model()
     d = np.array([6.0, -8.0, 4.0, 0.5, -0.4, 0.3])        # N·m, unknown to the controller
     ref = JointReference.hold(Q0)
     w = 15.0
@@ -135,7 +140,8 @@ def test_integral_term_removes_a_constant_disturbance(ideal_puma):
     assert np.abs(steady_pid).max() < 1e-3 * np.abs(predicted).max()
 
 
-def test_anti_windup_stops_the_integral_while_saturated(puma):
+def test_anti_windup_stops_the_integral_while_saturated():
+    puma = puma_model()
     gains = JointPDGains(kp=10.0, kv=1.0, ki=[1e5, 1e5, 1e5, 0.0, 0.0, 1.0],
                          integral_limit=[0.5, 0.5, 0.5, 0.5, 0.5, 0.01])
     pd = JointPDController(puma, gains)
@@ -154,7 +160,8 @@ def test_anti_windup_stops_the_integral_while_saturated(puma):
     assert (back.integral[:3] < outs[-1].integral[:3]).all()
 
 
-def test_reset_is_bumpless(puma):
+def test_reset_is_bumpless():
+    puma = puma_model()
     state = MeasuredState(Q0, np.array([0.1, -0.2, 0.05, 0.0, 0.1, 0.0]))
     last_tau = np.array([5.0, -20.0, -3.0, 0.2, -0.1, 0.05])
     ct_gains = ComputedTorqueGains.from_bandwidth(20.0, integral=True)
@@ -175,9 +182,10 @@ def _ruckig_move(model):
     return plan_ruckig(RuckigInput(Q0, Q1, limits.velocity, limits.acceleration, limits.jerk))
 
 
-def test_puma_tracks_a_ruckig_trajectory(puma):
+def test_puma_tracks_a_ruckig_trajectory():
     """Computed torque on the full PUMA (drives with friction) at 1 kHz: RMS < 1e-3 rad with the
     exact model, bounded with a 10 % mass error; PD + gravity on the same move for comparison."""
+    puma = puma_model()
     trajectory = _ruckig_move(puma)
     reference_at = joint_reference_of(trajectory)
     duration = trajectory.duration + 0.3
