@@ -206,13 +206,16 @@ class DynamicJointSimulator(JointSimulator):
         self.fext = pin.StdVec_Force()
         for _ in range(self.pin_model.njoints):
             self.fext.append(pin.Force.Zero())
-        self.disturbance_torque = np.zeros(model.n) if disturbance_torque is None else \
-            np.asarray(disturbance_torque, float)
-        self.disturbance_wrench_B = None if disturbance_wrench_B is None or not np.any(disturbance_wrench_B) \
-            else np.asarray(disturbance_wrench_B, float)
         super().__init__(model, initial_positions, command_interface, planes)
+        self.set_disturbances(disturbance_torque, disturbance_wrench_B)
+
+    def set_disturbances(self, torque=None, wrench_B=None):
+        """Replace the constant disturbances (None or zeros = none)."""
+        self.disturbance_torque = np.zeros(self.model.n) if torque is None else np.asarray(torque, float)
+        self.disturbance_wrench_B = (None if wrench_B is None or not np.any(wrench_B)
+                                     else np.asarray(wrench_B, float))
         if self.disturbance_wrench_B is not None and self.tool is None:
-            self.tool = ToolKinematics(model)
+            self.tool = ToolKinematics(self.model)
 
     def initial_command(self):
         return np.zeros(self.model.n)

@@ -101,3 +101,32 @@ def tracking_errors(rig, samples, start):
         k = int(round((t - start) / LOCKSTEP))
         errors.append(q - samples.positions[min(k, len(samples.times) - 1)])
     return np.array(errors)
+
+
+def set_parameters(rig, node, values):
+    """Set parameters of a running node; [(successful, reason)] per parameter."""
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+
+    request = SetParameters.Request(parameters=[Parameter(k, value=v).to_parameter_msg()
+                                                for k, v in values.items()])
+    response = rig.ros.call(rig.ros.node.create_client(SetParameters, f"/{node}/set_parameters"), request)
+    return [(r.successful, r.reason) for r in response.results]
+
+
+def set_mode(rig, mode, force_selection=(), constraint_frame=""):
+    from arm_interfaces.srv import SetControlMode
+
+    request = SetControlMode.Request(mode=mode, force_selection=list(force_selection),
+                                     constraint_frame=constraint_frame)
+    return rig.ros.call(rig.ros.node.create_client(SetControlMode, "/arm_controller/set_mode"), request)
+
+
+def frictionless_puma(tmp_path):
+    """The PUMA 560 file without Coulomb friction (its stiction, ~20 N at the tool, would swamp
+    the 10 N of the force tests): the same arm otherwise, for the driver and the controller."""
+    import re
+    text = re.sub(r"coulomb_friction: [0-9.eE+-]+", "coulomb_friction: 0.0", open(PUMA).read())
+    path = tmp_path / "puma560_frictionless.yaml"
+    path.write_text(text)
+    return str(path)

@@ -33,8 +33,8 @@ def one_point(names, positions, t=0.5):
         JointTrajectoryPoint(positions=positions, time_from_start=duration(t))])
 
 
-def references(rig_states):
-    return np.array([m.reference.positions for m in rig_states])
+def references(controller_states):
+    return np.array([m.reference.positions for m in controller_states])
 
 
 def test_each_invalid_goal_gets_its_code(ros):
@@ -85,8 +85,11 @@ def test_a_new_goal_replaces_the_running_one_without_a_jump_and_cancel_holds(ros
     result = rig.result(second)
     assert result.error_code == SUCCESSFUL, result.error_string
     ref = references(states)
-    steps = np.abs(np.diff(ref, axis=0)).max(axis=1)
+    stamps = np.array([m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in states])
+    consecutive = np.isclose(np.diff(stamps), LOCKSTEP)      # the test may miss a message under load
+    steps = np.where(consecutive, np.abs(np.diff(ref, axis=0)).max(axis=1), 0.0)
     around = steps[max(0, switch - 100):switch + 200]
+    assert consecutive[max(0, switch - 100):switch + 200].mean() > 0.5
     v_step = MODEL.velocity_limits.max() * LOCKSTEP
     print(f"max reference step around the replacement {around.max():.2e} rad per cycle "
           f"(v_max·dt = {v_step:.2e} rad)")

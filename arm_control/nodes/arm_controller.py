@@ -35,6 +35,7 @@ from arm_kinematics.nodes.conversions import (
     pose_from_transform,
     transform_from_pose,
     vector_from_wrench,
+    wrench_from_vector,
 )
 from arm_kinematics.nodes.ros_common import RELIABLE, declare, declare_robot, run_node
 
@@ -138,6 +139,9 @@ class ArmController(Node):
             s.error = point(r.q - q, r.qd - qd)
         else:
             s.tool_pose_reference = pose_from_transform(r.T_B_T)
+            s.wrench_reference = wrench_from_vector(r.wrench_C)
+        if self.wrench_T is not None:
+            s.wrench_feedback = wrench_from_vector(self.wrench_T)
         s.output = result.command.tolist()
         self.state_pub.publish(s)
 

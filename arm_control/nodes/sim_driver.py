@@ -22,6 +22,7 @@ import time
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
@@ -29,7 +30,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState as JointStateMsg
 from std_srvs.srv import Trigger
 
-from arm_control.nodes.sim_driver_parameters import declare_driver_parameters
+from arm_control.nodes.sim_driver_parameters import checked_disturbance, declare_driver_parameters
 from arm_control.simulation import CommandError, DynamicJointSimulator, KinematicJointSimulator
 from arm_kinematics.nodes.conversions import wrench_from_vector
 from arm_kinematics.nodes.ros_common import RELIABLE, JointStateError, positions_from_joint_state, run_node
@@ -52,6 +53,7 @@ class SimDriver(Node):
         else:
             self.sim = KinematicJointSimulator(self.model, p.initial_positions, p.command_interface, p.planes)
         self.sensor = p.sensor
+        self.add_on_set_parameters_callback(self.on_set_parameters)
         self.dt = 1.0 / p.physics_rate
         self.skipped_steps = 0
         self.joint_names = list(self.model.joint_names)
@@ -83,6 +85,25 @@ class SimDriver(Node):
             f"time, physics {p.physics_rate:g} Hz, {len(p.planes)} contact plane(s)"
             + (f", {self.lockstep_period:g} s per command" if self.time_mode == "lockstep"
                else f", /joint_states {self.publish_rate:g} Hz"))
+
+    def on_set_parameters(self, parameters):
+        """disturbance_torque / disturbance_wrench may change at run time (effort interface)."""
+        changes = {p.name: p.value for p in parameters if p.name.startswith("disturbance_")}
+        if not changes:
+            return SetParametersResult(successful=True)
+        if self.sim.command_interface != "effort":
+            return SetParametersResult(successful=False, reason="disturbances need the effort interface")
+        try:
+            current = self.sim.disturbance_wrench_B
+            torque = checked_disturbance("disturbance_torque", changes.get(
+                "disturbance_torque", self.sim.disturbance_torque), self.model.n)
+            wrench = checked_disturbance("disturbance_wrench", changes.get(
+                "disturbance_wrench", [] if current is None else current), 6)
+        except ValueError as e:
+            return SetParametersResult(successful=False, reason=str(e))
+        self.sim.set_disturbances(torque, wrench)
+        self.get_logger().info(f"disturbances: torque {torque}, tool wrench in {{B}} {wrench}")
+        return SetParametersResult(successful=True)
 
     # ---- safety and status ---------------------------------------------------------------
     def set_status(self, level, message):

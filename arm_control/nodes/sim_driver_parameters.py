@@ -31,9 +31,9 @@ class DriverParameters:
     disturbance_wrench_B: np.ndarray | None
 
 
-def _array(node, name, description):
+def _array(node, name, description, read_only=True):
     """An optional double array (unset = empty), range given in the description."""
-    value = declare(node, name, Parameter.Type.DOUBLE_ARRAY, description, read_only=True)
+    value = declare(node, name, Parameter.Type.DOUBLE_ARRAY, description, read_only=read_only)
     return [] if value is None else list(value)
 
 
@@ -75,13 +75,22 @@ def declare_driver_parameters(node):
                 "torque component of /ft_sensor/wrench", "N·m", 0.0, 1000.0),
         declare(node, "ft_noise_seed", 0, "Seed of the force sensor's noise generator", "", 0, 2**31 - 1))
     torque = _array(node, "disturbance_torque", "Effort interface: constant disturbance added to "
-                    "each joint's motor torque, in the model's joint order [N·m | N]; empty = none")
+                    "each joint's motor torque, in the model's joint order [N·m | N]; empty = none; "
+                    "may change at run time", read_only=False)
     wrench = _array(node, "disturbance_wrench", "Effort interface: constant wrench the environment "
                     "applies to the tool, fx fy fz nx ny nz in {B} about the tool origin [N, N·m]; "
-                    "empty = none")
-    for name, values, size in (("disturbance_torque", torque, model.n), ("disturbance_wrench", wrench, 6)):
-        if values and (len(values) != size or not np.isfinite(values).all()):
-            raise ValueError(f"parameter {name!r} needs {size} finite values, got {values}")
+                    "empty = none; may change at run time", read_only=False)
     return DriverParameters(model, publish_rate, physics_rate, interface, time_mode, lockstep_period,
-                            command_timeout, q0, planes, sensor, np.array(torque) if torque else None,
-                            np.array(wrench) if wrench else None)
+                            command_timeout, q0, planes, sensor,
+                            checked_disturbance("disturbance_torque", torque, model.n),
+                            checked_disturbance("disturbance_wrench", wrench, 6))
+
+
+def checked_disturbance(name, values, size):
+    """None for an empty list, else `size` finite values (ValueError naming the parameter)."""
+    values = [] if values is None else list(values)
+    if not values:
+        return None
+    if len(values) != size or not np.isfinite(values).all():
+        raise ValueError(f"parameter {name!r} needs {size} finite values, got {values}")
+    return np.array(values, dtype=float)

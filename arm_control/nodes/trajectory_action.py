@@ -11,9 +11,9 @@ accepted and then aborted with INVALID_GOAL / INVALID_JOINTS / OLD_HEADER_TIMEST
 naming the field, so a client learns why; a goal replaced by a newer one is aborted with
 INVALID_GOAL and "replaced by a new goal", as ros2_controllers does.
 """
-# The one place that names the action type (control_msgs' once the standard interfaces are in).
-from arm_interfaces.action import FollowJointTrajectory
-from arm_interfaces.msg import JointTolerance  # noqa: F401  (re-exported for clients)
+# The one place that names the action type: control_msgs' own (Jazzy), so MoveIt can drive us.
+from control_msgs.action import FollowJointTrajectory
+from control_msgs.msg import JointTolerance  # noqa: F401  (re-exported for clients)
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.task import Future
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
