@@ -47,7 +47,8 @@ class Rig:
         params = {"robot": robot, "command_interface": "effort", "time_mode": "lockstep",
                   "lockstep_period": LOCKSTEP, "physics_rate": 1000.0, "initial_positions": list(initial)}
         self.driver = ros.start("sim_driver", dict(params, **(driver or {})))
-        self.controller = ros.start("arm_controller", dict({"robot": robot}, **(controller or {})))
+        self.controller = ros.start("arm_controller", dict({"robot": robot, "command_interface": "effort"},
+                                                            **(controller or {})))
         self.states = []              # (t, q, qd, effort)
         ros.node.create_subscription(JointState, "/joint_states", self.on_state, RELIABLE)
         self.action = ActionClient(ros.node, FollowJointTrajectory, "/arm_controller/follow_joint_trajectory")

@@ -29,7 +29,7 @@ def test_killed_controller_brakes_and_a_restarted_one_resynchronises(ros):
         (m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, np.array(m.position), np.array(m.velocity),
          np.array(m.effort))), RELIABLE)
     ros.node.create_subscription(DiagnosticStatus, "/sim_driver/status", status.append, LATCHED)
-    controller = ros.start("arm_controller", {"robot": PUMA})
+    controller = ros.start("arm_controller", {"robot": PUMA, "command_interface": "effort"})
     action = ActionClient(ros.node, FollowJointTrajectory, "/arm_controller/follow_joint_trajectory")
     ros.spin_until(action.server_is_ready, 60.0, "the action server")
     ros.spin_until(lambda: states and np.any(states[-1][3] != 0.0), 30.0, "the controller to drive")
@@ -61,7 +61,7 @@ def test_killed_controller_brakes_and_a_restarted_one_resynchronises(ros):
 
     # A new controller takes over from where the arm is: no jump.
     held = states[-1][1]
-    ros.start("arm_controller", {"robot": PUMA})
+    ros.start("arm_controller", {"robot": PUMA, "command_interface": "effort"})
     ros.spin_until(lambda: np.any(states[-1][3] != 0.0), 60.0, "the restarted controller to drive")
     t_restart = states[-1][0]
     ros.spin_until(lambda: states[-1][0] > t_restart + 1.0, 10.0, "1 s after the restart")

@@ -26,16 +26,15 @@ from sensor_msgs.msg import JointState
 
 from arm_control.control_loop import CartesianLine, ControlLoop
 from arm_control.controllers import CONTROLLERS, JointReference, scaled_model
+from arm_control.nodes.controller_messages import fill_controller_state
 from arm_control.nodes.controller_parameters import GainParameters
 from arm_control.nodes.sim_driver import LATCHED
-from arm_control.nodes.trajectory_action import TrajectoryInterface, point
+from arm_control.nodes.trajectory_action import TrajectoryInterface
 from arm_control.trajectory_execution import Tolerances
 from arm_kinematics.nodes.conversions import (
     PoseError,
-    pose_from_transform,
     transform_from_pose,
     vector_from_wrench,
-    wrench_from_vector,
 )
 from arm_kinematics.nodes.ros_common import RELIABLE, declare, declare_robot, run_node
 
@@ -51,7 +50,8 @@ class ArmController(Node):
         self.names = list(self.model.joint_names)
         mode = declare(self, "mode", "computed_torque", "Control mode at start-up (then ~/set_mode)",
                        choices=MODES, read_only=True)
-        self.interface = declare(self, "command_interface", "effort", "Field of /joint_commands: the "
+        # The same name and default as sim_driver's, so one `-p command_interface:=...` sets both.
+        self.interface = declare(self, "command_interface", "position", "Field of /joint_commands: the "
                                  "driver's command interface", choices=("effort", "velocity", "position"),
                                  read_only=True)
         scale = declare(self, "model_mass_scale", 1.0, "Scale of every link mass and inertia in the "
@@ -111,7 +111,10 @@ class ArmController(Node):
             if not result.reason.startswith("stale"):
                 self.report(DiagnosticStatus.WARN, f"holding: {result.reason}")
             return
-        self.send(msg.header.stamp, q, result)
+        # A kinematic driver holds its last command by itself: while idle the controller stays
+        # silent there, so that another commander (the demo, a CLI move) may drive the arm.
+        if self.interface == "effort" or self.loop.trajectory is not None or self.loop.cartesian is not None:
+            self.send(msg.header.stamp, q, result)
         self.publish_controller_state(msg.header.stamp, q, qd, result)
         if self.status != "running" and not braked:
             self.report(DiagnosticStatus.OK, "running")
@@ -130,20 +133,8 @@ class ArmController(Node):
         self.sent = True
 
     def publish_controller_state(self, stamp, q, qd, result):
-        s, r = self.controller_state, result.reference
-        s.header.stamp = stamp
-        s.mode = self.loop.mode
-        s.feedback = point(q, qd)
-        if isinstance(r, JointReference):
-            s.reference = point(r.q, r.qd, r.qdd)
-            s.error = point(r.q - q, r.qd - qd)
-        else:
-            s.tool_pose_reference = pose_from_transform(r.T_B_T)
-            s.wrench_reference = wrench_from_vector(r.wrench_C)
-        if self.wrench_T is not None:
-            s.wrench_feedback = wrench_from_vector(self.wrench_T)
-        s.output = result.command.tolist()
-        self.state_pub.publish(s)
+        self.state_pub.publish(fill_controller_state(self.controller_state, stamp, self.loop.mode, q, qd,
+                                                     result, self.wrench_T))
 
     def watchdog(self):
         timeout = self.tolerance["state_timeout"]
