@@ -32,7 +32,8 @@ from arm_kinematics import RobotModel
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 STATES = 200
-REPEATS = 7
+SWEEP = 20          # calls per timed sweep
+ROUNDS = 70
 TARGET_US = {"computed_torque": 50.0}
 
 
@@ -43,19 +44,22 @@ def _sweep_us(function, items, clock):
     return 1e6 * (clock() - start) / len(items)
 
 
-def _interleaved_us(functions, clock, repeats=REPEATS):
-    """Median over `repeats` rounds of the mean time of one call of each (function, items), the
-    functions taking turns within each round so that a load spike on the shared machine hits them
-    alike (the ratios are steadier than the absolute figures)."""
-    rounds = [[_sweep_us(f, items, clock) for f, items in functions] for _ in range(repeats)]
-    return [float(np.median(column)) for column in zip(*rounds, strict=True)]
+def _interleaved_us(functions, clock, rounds=ROUNDS):
+    """Median over `rounds` of the mean time of one call of each (function, items), on sweeps of
+    SWEEP calls (short enough to fit in one scheduler time slice of a loaded machine), the
+    functions taking turns within each round so that a load spike hits them alike."""
+    table = []
+    for k in range(rounds):
+        chunk = slice((k * SWEEP) % STATES, (k * SWEEP) % STATES + SWEEP)
+        table.append([_sweep_us(f, items[chunk], clock) for f, items in functions])
+    return [float(np.median(column)) for column in zip(*table, strict=True)]
 
 
 def _mark(name, value):
     target = TARGET_US.get(name)
     if target is None:
         return ""
-    return f"  (target <= {target:.0f} us CPU: {'met' if value <= target else 'MISSED'})"
+    return f"  (target <= {target:.0f} us, CPU and wall: {'met' if value <= target else 'MISSED'})"
 
 
 def run():
@@ -82,8 +86,8 @@ def run():
     pin_model = controllers["computed_torque"][0].model.pin_model
     data = pin_model.createData()
     a, b = np.ones(6), np.ones(6)
-    print(f"robot: {model.name} ({model.n} joints), {STATES} states, median of {REPEATS} interleaved rounds, "
-          f"time per call")
+    print(f"robot: {model.name} ({model.n} joints), {STATES} states, median of {ROUNDS} interleaved sweeps "
+          f"of {SWEEP} calls, time per call")
     pairs = list(zip(Q, QD, strict=True))
     def crba_nle(q, v):
         return pin.crba(pin_model, data, q), pin.nonLinearEffects(pin_model, data, q, v)
@@ -96,7 +100,8 @@ def run():
         modes.append((lambda s, r, c=controller: c.compute(s, r, 0.001),
                       list(zip(states, references, strict=True))))
     # CPU time of this thread (time.thread_time) leaves out the time the scheduler gives to the
-    # other processes on a shared machine; wall-clock figures are printed beside it.
+    # other processes on a shared machine; wall-clock figures (medians of short sweeps, so mostly
+    # not preempted) are printed beside it.
     cpu = _interleaved_us(reference + modes, time.thread_time)
     wall = _interleaved_us(reference + modes, time.perf_counter)
     names = ["numpy_add_6 (machine load reference, ~0.3 us on an idle core)",
@@ -106,4 +111,5 @@ def run():
     for k, name in enumerate(names):
         ratio = f", {cpu[k] / crba_nle_cpu:.1f} x crba+nle" if k >= 3 else ""
         mode = name[len("controller_"):-len("_compute")] if k >= 3 else ""
-        print(f"{name}: {cpu[k]:.2f} us CPU (wall {wall[k]:.2f} us{ratio}){_mark(mode, cpu[k])}")
+        mark = _mark(mode, max(cpu[k], wall[k]))
+        print(f"{name}: {cpu[k]:.2f} us CPU (wall {wall[k]:.2f} us{ratio}){mark}")
