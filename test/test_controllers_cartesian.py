@@ -171,3 +171,28 @@ def test_compliance_against_a_plane_in_the_pure_simulator():
           f"K⁻¹F {predicted * 1e3:.4f} mm")
     assert f_B[2] < -5.0
     assert delta_z == pytest.approx(predicted, rel=0.02)
+
+
+@pytest.mark.parametrize("robot", ["planar_3r", "stanford", "ur5", "panda", "puma560"])
+def test_every_mode_holds_every_arm_against_gravity_after_a_reset(robot):
+    """Bumpless start from rest: after reset(state) each mode's first output is G(θ) (Newton–Euler),
+    for 3- to 7-joint arms (the Cartesian laws use a least-squares J⁻¹ when J is not square)."""
+    from robot_samples import ROBOTS
+
+    from arm_control.controllers import CONTROLLERS, ComputedTorqueGains, HybridGains, JointPDGains
+    from arm_kinematics import RobotModel
+
+    model = RobotModel.from_yaml(ROBOTS / f"{robot}.yaml")
+    q = 0.15 * (model.lower + model.upper) + 0.1
+    state = MeasuredState(q, np.zeros(model.n), np.zeros(6))
+    hybrid = HybridGains(400.0, 40.0, 100.0, 50.0, 5000.0)
+    gains = {"joint_pd": JointPDGains(100.0, 10.0, 5.0),
+             "computed_torque": ComputedTorqueGains.from_bandwidth(20.0),
+             "cartesian": CartesianGains.from_bandwidth(20.0), "compliance": ComplianceGains(1000.0, 5.0),
+             "force": hybrid, "hybrid": hybrid}
+    G = np.clip(gravity_torques(model, q), -model.effort_limits, model.effort_limits)
+    for mode, controller_class in CONTROLLERS.items():
+        controller = controller_class(model, gains[mode])
+        out = controller.compute(state, controller.reset(state), 0.001)
+        assert out.valid, f"{mode}: {out.reason}"
+        np.testing.assert_allclose(out.tau, G, atol=1e-8, err_msg=mode)

@@ -95,9 +95,9 @@ class CartesianController(Controller):
 
     def decoupled(self, q, qd, J, Jdqd, xdd, twist_d, F_feedforward, e, ed, force_error):
         """τ = Jᵀ (M_x ẍ* + V_x + G_x [+ F_ff]) = M J⁻¹ (ẍ* − J̇θ̇) + V + G [+ Jᵀ F_ff]."""
+        rhs = np.array((xdd - Jdqd, twist_d)).T          # (6, 2); np.column_stack costs 3× more
         try:
-            solved = np.linalg.solve(J, np.column_stack((xdd - Jdqd, twist_d))) if self.n == 6 else \
-                np.linalg.lstsq(J, np.column_stack((xdd - Jdqd, twist_d)), rcond=None)[0]
+            solved = np.linalg.solve(J, rhs) if self.n == 6 else np.linalg.lstsq(J, rhs, rcond=None)[0]
         except np.linalg.LinAlgError:
             return ControlOutput.invalid(self.n, "the Jacobian is singular at this configuration")
         tau = self.model.inverse_dynamics(q, qd, solved[:, 0], solved[:, 1])
