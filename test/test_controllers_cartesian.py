@@ -5,13 +5,18 @@ straight-line closed loop on the PUMA 560."""
 import numpy as np
 import pytest
 from controller_samples import ideal_puma_model, puma_model
+from robot_samples import ROBOTS
 
 from arm_control.controllers import (
+    CONTROLLERS,
     CartesianController,
     CartesianGains,
     ComplianceController,
     ComplianceGains,
+    ComputedTorqueGains,
     ControlModel,
+    HybridGains,
+    JointPDGains,
     JointReference,
     MeasuredState,
     cartesian_dynamics,
@@ -22,6 +27,7 @@ from arm_control.controllers import (
 from arm_control.controllers.closed_loop import run_loop
 from arm_control.simulation import DynamicJointSimulator
 from arm_dynamics import gravity_torques, inverse_dynamics, mass_matrix
+from arm_kinematics import RobotModel
 from arm_kinematics.rotations import matrix_from_axis_angle
 
 Q0 = np.array([0.2, -0.7, -0.6, 0.3, -0.9, 0.4])
@@ -177,11 +183,6 @@ def test_compliance_against_a_plane_in_the_pure_simulator():
 def test_every_mode_holds_every_arm_against_gravity_after_a_reset(robot):
     """Bumpless start from rest: after reset(state) each mode's first output is G(θ) (Newton–Euler),
     for 3- to 7-joint arms (the Cartesian laws use a least-squares J⁻¹ when J is not square)."""
-    from robot_samples import ROBOTS
-
-    from arm_control.controllers import CONTROLLERS, ComputedTorqueGains, HybridGains, JointPDGains
-    from arm_kinematics import RobotModel
-
     model = RobotModel.from_yaml(ROBOTS / f"{robot}.yaml")
     q = 0.15 * (model.lower + model.upper) + 0.1
     state = MeasuredState(q, np.zeros(model.n), np.zeros(6))
