@@ -24,6 +24,7 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
+        ("share/" + PACKAGE + "/config", glob.glob("config/*.yaml")),
         ("share/" + PACKAGE + "/config/robots", glob.glob("config/robots/*")),
         ("share/" + PACKAGE + "/config/params", glob.glob("config/params/*")),
         ("share/" + PACKAGE + "/launch", glob.glob("launch/*.py")),

@@ -90,7 +90,8 @@ def realtime(rate, loop, extra_nodes=()):
             latency = np.array([probe.commands[s] - probe.states[s] for s in stamps if s in probe.commands])
             answered = len(latency)
             late = (np.sum(latency > 1.0 / rate) + len(stamps) - answered) / max(len(stamps), 1)
-            return {"rate": answered / SECONDS, "late": 100.0 * late, "p50": np.percentile(latency, 50) * 1e3,
+            return {"states": len(stamps) / SECONDS,
+                    "rate": answered / SECONDS, "late": 100.0 * late, "p50": np.percentile(latency, 50) * 1e3,
                     "p99": np.percentile(latency, 99) * 1e3, "cpu_us": cpu / max(answered, 1) * 1e6,
                     "skipped": int((probe.status or {}).get("skipped_steps", 0)) - skipped_before,
                     "missing": len(stamps) - answered}
@@ -159,7 +160,8 @@ def run():
             f = realtime(rate, loop)
             target = "" if rate != 1000.0 or loop != "arm_controller" else (
                 f" [late {mark(f['late'] < 1.0)} (< 1 %), p99 {mark(f['p99'] < 1.0)} (< 1 ms)]")
-            print(f"realtime {rate:g} Hz, {loop:>14}: {f['rate']:.0f} commands/s, late {f['late']:.2f} %, "
+            print(f"realtime {rate:g} Hz, {loop:>14}: {f['states']:.0f} states/s, "
+                  f"{f['rate']:.0f} commands/s, late {f['late']:.2f} %, "
                   f"latency p50 {f['p50']:.3f} ms p99 {f['p99']:.3f} ms, CPU {f['cpu_us']:.0f} us/cycle, "
                   f"unanswered {f['missing']}, driver skipped {f['skipped']} steps{target}")
             sys.stdout.flush()

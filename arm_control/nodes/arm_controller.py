@@ -41,6 +41,7 @@ from arm_kinematics.nodes.ros_common import RELIABLE, declare, declare_robot, ru
 MODES = ("hold",) + tuple(CONTROLLERS)
 TRAJECTORY_MODES = ("joint_pd", "computed_torque", "compliance")
 CARTESIAN_MODES = ("cartesian", "force", "hybrid")
+FORCE_MODES = ("force", "hybrid")
 
 
 class ArmController(Node):
@@ -79,7 +80,8 @@ class ArmController(Node):
         self.state_pub = self.create_publisher(ControllerState, "~/controller_state", 10)
         self.status_pub = self.create_publisher(DiagnosticStatus, "~/status", LATCHED)
         self.create_subscription(JointState, "/joint_states", self.on_state, RELIABLE)
-        self.create_subscription(WrenchStamped, "/ft_sensor/wrench", self.on_wrench, RELIABLE)
+        self.wrench_sub = None      # /ft_sensor/wrench, subscribed in the force modes only (it doubles
+        self.need_wrench(mode)      # the executor's work per cycle: measured in bench_control)
         self.create_subscription(PoseStamped, "~/cartesian_target", self.on_cartesian_target, 10)
         self.create_subscription(WrenchStamped, "~/wrench_target", self.on_wrench_target, 10)
         self.create_service(SetControlMode, "~/set_mode", self.on_set_mode)
@@ -175,6 +177,11 @@ class ArmController(Node):
     def stamp_from_seconds(self, t):
         return Time(nanoseconds=int(round(t * 1e9))).to_msg()
 
+    def need_wrench(self, mode):
+        if mode in FORCE_MODES and self.wrench_sub is None:
+            self.wrench_sub = self.create_subscription(WrenchStamped, "/ft_sensor/wrench", self.on_wrench,
+                                                       RELIABLE)
+
     def on_wrench(self, msg):
         self.wrench_T = vector_from_wrench(msg.wrench)
 
@@ -206,6 +213,7 @@ class ArmController(Node):
                 frame = request.constraint_frame or "tool"
                 R_B_C = (np.eye(3) if self.model.is_base_frame(frame)
                          else self.model.fk(self.loop.last_state.q, frame=frame)[:3, :3])
+            self.need_wrench(request.mode)
             self.loop.submit_mode(request.mode, self.make_controller(request.mode, axes), R_B_C)
             self.get_logger().info(f"mode {response.previous_mode} -> {request.mode}")
         response.success = not problem
