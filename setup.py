@@ -14,7 +14,9 @@ NODES = {
     "ik_server": "arm_kinematics.nodes.ik_server:main",
     "dynamics_server": "arm_dynamics.nodes.dynamics_server:main",
     "arm_controller": "arm_control.nodes.arm_controller:main",
+    "robot_markers": "arm_kinematics.nodes.robot_markers:main",
     "arm_bringup": "arm_control.bringup:main",
+    "arm-suite": "arm_control.nodes.cli.main:main",
 }
 
 setup(

@@ -27,7 +27,7 @@ from sensor_msgs.msg import JointState
 from arm_control.control_loop import CartesianLine, ControlLoop
 from arm_control.controllers import CONTROLLERS, JointReference, scaled_model
 from arm_control.nodes.controller_messages import fill_controller_state
-from arm_control.nodes.controller_parameters import GainParameters
+from arm_control.nodes.controller_parameters import GAIN_TABLE, GainParameters
 from arm_control.nodes.sim_driver import LATCHED
 from arm_control.nodes.trajectory_action import TrajectoryInterface
 from arm_control.trajectory_execution import Tolerances
@@ -36,12 +36,44 @@ from arm_kinematics.nodes.conversions import (
     transform_from_pose,
     vector_from_wrench,
 )
-from arm_kinematics.nodes.ros_common import RELIABLE, declare, declare_robot, run_node
+from arm_kinematics.nodes.ros_common import (
+    RELIABLE,
+    ROBOT_PARAMETERS,
+    Parameter,
+    declare_parameters,
+    declare_robot,
+    run_node,
+)
 
 MODES = ("hold",) + tuple(CONTROLLERS)
 TRAJECTORY_MODES = ("joint_pd", "computed_torque", "compliance")
 CARTESIAN_MODES = ("cartesian", "force", "hybrid")
 FORCE_MODES = ("force", "hybrid")
+NODE_PARAMETERS = (
+    Parameter("mode", "computed_torque", "Control mode at start-up (then ~/set_mode)", choices=MODES,
+              read_only=True),
+    # The same name and default as sim_driver's, so one `-p command_interface:=...` sets both.
+    Parameter("command_interface", "position", "Field of /joint_commands: the driver's command interface",
+              choices=("effort", "velocity", "position"), read_only=True),
+    Parameter("model_mass_scale", 1.0, "Scale of every link mass and inertia in the controller's model "
+              "(1 = exact; 1.1 = a 10 % error)", "", 0.1, 10.0, read_only=True),
+    # From here on: read into self.tolerance by name.
+    Parameter("path_position_tolerance", 0.0, "Default path tolerance per joint; 0 = none", "rad | m",
+              0.0, 1e6),
+    Parameter("goal_position_tolerance", 0.01, "Default goal tolerance per joint; 0 = none", "rad | m",
+              0.0, 1e6),
+    Parameter("stopped_velocity_tolerance", 0.05, "Default goal velocity tolerance; 0 = none", "rad/s | m/s",
+              0.0, 1e6),
+    Parameter("goal_time_tolerance", 1.0, "Default time after the end to reach the goal tolerance", "s",
+              0.0, 1e6),
+    Parameter("state_timeout", 1.0, "No /joint_states for this long (wall clock): abort and report", "s",
+              0.0, 1e6),
+    Parameter("velocity_feedback", 10.0, "Velocity interface: q̇ = q̇_d + k (q_d − q)", "1/s", 0.0, 1e6),
+    Parameter("cartesian_speed", 0.2, "Peak tool speed of ~/cartesian_target lines", "m/s", 0.0, 1e6),
+    Parameter("cartesian_angular_speed", 0.5, "Peak tool angular speed of ~/cartesian_target", "rad/s",
+              0.0, 1e6),
+)
+PARAMETERS = ROBOT_PARAMETERS + NODE_PARAMETERS + GAIN_TABLE
 
 
 class ArmController(Node):
@@ -49,25 +81,11 @@ class ArmController(Node):
         super().__init__("arm_controller")
         self.model = declare_robot(self)
         self.names = list(self.model.joint_names)
-        mode = declare(self, "mode", "computed_torque", "Control mode at start-up (then ~/set_mode)",
-                       choices=MODES, read_only=True)
-        # The same name and default as sim_driver's, so one `-p command_interface:=...` sets both.
-        self.interface = declare(self, "command_interface", "position", "Field of /joint_commands: the "
-                                 "driver's command interface", choices=("effort", "velocity", "position"),
-                                 read_only=True)
-        scale = declare(self, "model_mass_scale", 1.0, "Scale of every link mass and inertia in the "
-                        "controller's model (1 = exact; 1.1 = a 10 % error)", "", 0.1, 10.0,
-                        read_only=True)
-        self.control_model = self.model if scale == 1.0 else scaled_model(self.model, scale)
-        self.tolerance = {k: declare(self, k, d, text, unit, 0.0, 1e6) for k, d, text, unit in (
-            ("path_position_tolerance", 0.0, "Default path tolerance per joint; 0 = none", "rad | m"),
-            ("goal_position_tolerance", 0.01, "Default goal tolerance per joint; 0 = none", "rad | m"),
-            ("stopped_velocity_tolerance", 0.05, "Default goal velocity tolerance; 0 = none", "rad/s | m/s"),
-            ("goal_time_tolerance", 1.0, "Default time after the end to reach the goal tolerance", "s"),
-            ("state_timeout", 1.0, "No /joint_states for this long (wall clock): abort and report", "s"),
-            ("velocity_feedback", 10.0, "Velocity interface: q̇ = q̇_d + k (q_d − q)", "1/s"),
-            ("cartesian_speed", 0.2, "Peak tool speed of ~/cartesian_target lines", "m/s"),
-            ("cartesian_angular_speed", 0.5, "Peak tool angular speed of ~/cartesian_target", "rad/s"))}
+        p = declare_parameters(self, NODE_PARAMETERS)
+        mode, self.interface = p.mode, p.command_interface
+        self.control_model = self.model if p.model_mass_scale == 1.0 else scaled_model(self.model,
+                                                                                       p.model_mass_scale)
+        self.tolerance = {row.name: getattr(p, row.name) for row in NODE_PARAMETERS[3:]}
         self.gain_parameters = GainParameters(self, self.model, self.on_gains)
         self.add_on_set_parameters_callback(self.gain_parameters.on_set)
         self.loop = ControlLoop(self.model, {mode: self.make_controller(mode)}, mode)
@@ -239,7 +257,7 @@ class ArmController(Node):
 
 
 def main(args=None):
-    run_node(ArmController, args)
+    run_node(ArmController, args, PARAMETERS)
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 
 from arm_control.controllers import GAINS
-from arm_kinematics.nodes.ros_common import declare
+from arm_kinematics.nodes.ros_common import Parameter, declare_parameters
 
 # mode -> [(gain, unit, default, description)]
 GAIN_PARAMETERS = {
@@ -39,20 +39,22 @@ GAIN_PARAMETERS["hybrid"] = GAIN_PARAMETERS["force"]
 DEFAULT_FORCE_AXES = (0, 0, 1, 0, 0, 0)
 
 
+GAIN_TABLE = tuple(
+    Parameter(f"{mode}.{gain}", default, f"{mode}: {description}; one value for all or one per "
+              "joint/axis", unit, 0.0, math.inf)
+    for mode, gains in GAIN_PARAMETERS.items() for gain, unit, default, description in gains
+) + (Parameter("compliance.frame", "base", "Frame of the compliance stiffness axes",
+               choices=("base", "tool")),)
+
+
 class GainParameters:
-    """Declares every mode's gains and keeps the records; ``on_set`` is the parameter callback."""
+    """Declares every mode's gains (GAIN_TABLE) and keeps the records; ``on_set`` is the
+    parameter callback."""
 
     def __init__(self, node, model, on_gains):
         self.model, self.on_gains = model, on_gains
-        self.values = {}
-        for mode, gains in GAIN_PARAMETERS.items():
-            for gain, unit, default, description in gains:
-                name = f"{mode}.{gain}"
-                self.values[name] = declare(node, name, default, f"{mode}: {description}; one value "
-                                            "for all or one per joint/axis", unit, 0.0, math.inf)
-        self.values["compliance.frame"] = declare(node, "compliance.frame", "base",
-                                                  "Frame of the compliance stiffness axes",
-                                                  choices=("base", "tool"))
+        declared = declare_parameters(node, GAIN_TABLE)
+        self.values = {p.name: getattr(declared, p.name) for p in GAIN_TABLE}
         self.force_axes = {"force": DEFAULT_FORCE_AXES, "hybrid": DEFAULT_FORCE_AXES}
         for mode in GAIN_PARAMETERS:     # the defaults must be valid: fail at start-up if not
             reason = self.check(mode, {})

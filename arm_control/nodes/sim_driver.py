@@ -30,7 +30,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState as JointStateMsg
 from std_srvs.srv import Trigger
 
-from arm_control.nodes.sim_driver_parameters import checked_disturbance, declare_driver_parameters
+from arm_control.nodes.sim_driver_parameters import PARAMETERS, checked_disturbance, declare_driver_parameters
 from arm_control.simulation import CommandError, DynamicJointSimulator, KinematicJointSimulator
 from arm_kinematics.nodes.conversions import wrench_from_vector
 from arm_kinematics.nodes.ros_common import RELIABLE, JointStateError, positions_from_joint_state, run_node
@@ -229,7 +229,7 @@ class SimDriver(Node):
 
 
 def main(args=None):
-    run_node(SimDriver, args)
+    run_node(SimDriver, args, PARAMETERS)
 
 
 if __name__ == "__main__":

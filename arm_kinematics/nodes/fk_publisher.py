@@ -26,8 +26,10 @@ from arm_kinematics.nodes.conversions import (
 from arm_kinematics.nodes.ros_common import (
     LATCHED,
     RELIABLE,
+    ROBOT_PARAMETERS,
     JointStateError,
-    declare,
+    Parameter,
+    declare_parameters,
     declare_robot,
     positions_from_joint_state,
     run_node,
@@ -40,14 +42,17 @@ from arm_kinematics.transforms import inverse_transform
 # tf2_ros' broadcaster QoS: /tf keep-last 100 reliable; /tf_static one latched message.
 TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 
+PARAMETERS = ROBOT_PARAMETERS + (
+    Parameter("publish_link_poses", True, "Publish /link_poses (every link frame) on each joint state"),
+)
+
 
 class ForwardKinematics(Node):
     def __init__(self):
         super().__init__("forward_kinematics")
         self.model = declare_robot(self)     # also sets self.robot_urdf
         self.backend = KinematicsBackend(self.model)    # Pinocchio: the fast single-call path
-        self.publish_link_poses = declare(self, "publish_link_poses", True,
-                                          "Publish /link_poses (every link frame) on each joint state")
+        self.publish_link_poses = declare_parameters(self, PARAMETERS).publish_link_poses
         self.pose_pub = self.create_publisher(PoseStamped, "/tool_pose", RELIABLE)
         self.twist_pub = self.create_publisher(TwistStamped, "/tool_twist", RELIABLE)
         self.links_pub = self.create_publisher(PoseArray, "/link_poses", RELIABLE)
@@ -145,7 +150,7 @@ def transform_stamped(stamp, parent, child, T):
 
 
 def main(args=None):
-    run_node(ForwardKinematics, args)
+    run_node(ForwardKinematics, args, PARAMETERS)
 
 
 if __name__ == "__main__":
