@@ -182,11 +182,17 @@ class ActiveTrajectory:
         V = goal.velocities if goal.velocities is not None else zero
         A = goal.accelerations if goal.accelerations is not None else zero
         self.degree = 5 if goal.accelerations is not None else 3 if goal.velocities is not None else 1
-        knots = [0.0] + list(goal.times)
-        P = np.vstack([q, goal.positions])
+        times, positions = list(goal.times), goal.positions
+        if len(times) > 1 and times[0] == 0.0:
+            # A first point at t = 0 is the state the planner started from (MoveIt's start
+            # state), already behind a moving arm: start from the reference being followed
+            # instead, so the reference never jumps.
+            times, positions, V, A = times[1:], positions[1:], V[1:], A[1:]
+        knots = [0.0] + times
+        P = np.vstack([q, positions])
         V = np.vstack([qd, V])
         A = np.vstack([qdd, A])
-        keep = np.diff(knots) > 0.0          # a first point at t = 0 replaces the start state
+        keep = np.diff(knots) > 0.0          # a single point at t = 0: a step to it
         self.knots = start + np.array(knots)
         self.coefficients = [segment_coefficients(knots[k + 1] - knots[k], P[k], V[k], A[k],
                                                   P[k + 1], V[k + 1], A[k + 1], self.degree)

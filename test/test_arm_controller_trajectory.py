@@ -125,3 +125,12 @@ def test_the_loop_replaces_cancels_and_refuses_bad_states():
     assert [o.token for o in loop.take_outcomes()] == ["b"]
     assert loop.cycle(0.4, q, qd).command is None, "a repeated stamp is not answered"
     assert "not finite" in loop.cycle(0.5, np.full(3, np.nan), qd).reason
+
+
+def test_a_first_point_at_time_zero_does_not_make_the_reference_jump():
+    """MoveIt's first point is its start state, already behind a moving arm: skipped."""
+    g = resolve(goal([0.0, 1.0], [[0.0, 0.0, 0.0], [0.4, 0.2, 0.1]]))
+    q = np.array([0.1, 0.05, 0.0])
+    active = ActiveTrajectory(g, 3.0, q, np.zeros(3), np.zeros(3))
+    np.testing.assert_allclose(active.sample(3.0)[0], q)
+    np.testing.assert_allclose(active.sample(3.5)[0], 0.5 * (q + [0.4, 0.2, 0.1]))

@@ -1,4 +1,5 @@
-"""The controller killed mid-motion: the driver's command timeout brakes and holds the arm; a
+"""The controller killed mid-motion: the driver's command timeout (or its overspeed trip, if the
+last effort, still applied, runs the arm too fast first) brakes and holds the arm; a
 restarted controller takes over from the measured state without a jump. Real time (a timeout is
 about wall-clock silence), PUMA 560, driver at 500 Hz."""
 import time
@@ -43,7 +44,9 @@ def test_killed_controller_brakes_and_a_restarted_one_resynchronises(ros):
     controller.popen.kill()                                  # SIGKILL: no goodbye
     t_kill = time.time()
     ros.processes.remove(controller)
-    ros.spin_until(lambda: "command timeout" in status[-1].message, 10.0, "the driver to report the timeout")
+    # The held last effort may run the arm over its speed limit first: the drive's overspeed trip.
+    ros.spin_until(lambda: "command timeout" in status[-1].message or "overspeed" in status[-1].message,
+                   10.0, "the driver to report the timeout (or an overspeed trip)")
     ros.spin_until(lambda: states[-1][0] > t_kill + 1.5, 10.0, "1.5 s after the kill")
     after = [s for s in states if s[0] >= t_kill]
     moving_at_kill = np.abs(after[0][2]).max()

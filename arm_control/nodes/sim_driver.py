@@ -37,6 +37,7 @@ from arm_kinematics.nodes.ros_common import RELIABLE, JointStateError, positions
 
 MAX_CATCH_UP = 0.25        # s of simulated time one tick may catch up; beyond it time is skipped
 LOCKSTEP_REPEAT = 0.5      # s without commands after which lockstep re-publishes its state
+OVERSPEED = 1.5            # × the velocity limit: the drive brakes (effort interface)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
@@ -56,6 +57,7 @@ class SimDriver(Node):
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.dt = 1.0 / p.physics_rate
         self.skipped_steps = 0
+        self.overspeed = OVERSPEED * self.model.velocity_limits
         self.joint_names = list(self.model.joint_names)
 
         self.state_pub = self.create_publisher(JointStateMsg, "/joint_states", RELIABLE)
@@ -169,7 +171,19 @@ class SimDriver(Node):
             self.set_status(DiagnosticStatus.OK, "running")
         if self.time_mode == "lockstep":
             self.sim.run(self.lockstep_period, self.dt)
+            self.check_overspeed()
             self.publish_state()
+
+    def check_overspeed(self):
+        """A drive trips on overspeed: brake when a joint runs above OVERSPEED × its limit
+        (e.g. the last effort of a dead controller, held until the command timeout)."""
+        v = np.abs(self.sim.state.velocity)
+        if self.sim.command_interface == "effort" and not self.sim.braked and np.any(v > self.overspeed):
+            j = int(np.argmax(v / self.overspeed))
+            self.sim.stop()
+            self.last_command_time = None
+            self.set_status(DiagnosticStatus.WARN, f"braked: overspeed, {self.model.joint_names[j]} at "
+                                                   f"{v[j]:.3g} > {self.overspeed[j]:.3g} (rad|m)/s; holding")
 
     def check_command_timeout(self, now):
         if (self.command_timeout > 0.0 and self.last_command_time is not None
@@ -196,6 +210,7 @@ class SimDriver(Node):
         for _ in range(due):
             self.sim.step(self.dt)
         self.steps_done += due
+        self.check_overspeed()
         self.publish_state()
 
     def repeat_state(self):
