@@ -167,7 +167,8 @@ class ControlLoop:
             return CycleResult(None, "the measured state is not finite: holding (no command sent)")
         if self.last_time is not None and t <= self.last_time:
             return CycleResult(None, f"stale state (stamp {t:.6f} s not after {self.last_time:.6f} s)")
-        dt = t - self.last_time if self.last_time is not None else None
+        previous = self.last_time
+        dt = t - previous if previous is not None else None
         self.last_time, self.last_state = t, state
         if self.reference is None:
             self._hold_here(state)
@@ -183,6 +184,9 @@ class ControlLoop:
             if self.trajectory is not None:
                 self._finish_goal(PATH_TOLERANCE_VIOLATED, f"aborted: {out.reason}")
             self._hold_here(state)
+            # Not answered: the same state, repeated (lockstep does after 0.5 s), is tried again
+            # (e.g. the first state of a force mode, before its first wrench arrived).
+            self.last_time = previous
             return CycleResult(None, out.reason, reference, out)
         self.last_tau = out.tau
         if self.trajectory is not None:

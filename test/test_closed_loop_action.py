@@ -9,6 +9,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from arm_control.nodes.trajectory_action import JointTolerance
 from arm_control.trajectory.limits import JointLimits
 from arm_control.trajectory.planner import plan
+from arm_control.trajectory.records import JointState
 from arm_control.trajectory_execution import (
     INVALID_GOAL,
     INVALID_JOINTS,
@@ -23,8 +24,9 @@ NAMES = list(MODEL.joint_names)
 FAR = [1.2, -1.2, 0.6, 0.8, 1.0, 1.0]
 
 
-def move(q_from, q_to, scaling=0.5):
-    return plan("ruckig", np.array(q_from), [np.array(q_to)], JointLimits.from_model(MODEL),
+def move(start, q_to, scaling=0.5):
+    start = start if isinstance(start, JointState) else np.array(start)
+    return plan("ruckig", start, [np.array(q_to)], JointLimits.from_model(MODEL),
                 velocity_scaling=scaling, acceleration_scaling=scaling, sample_period=0.01)
 
 
@@ -76,9 +78,10 @@ def test_a_new_goal_replaces_the_running_one_without_a_jump_and_cancel_holds(ros
     first = rig.send(trajectory_message(NAMES, move(Q0, FAR)))
     rig.wait_until(rig.now + 0.5, "half a second into the first move")
     switch = len(states)
-    q_now = np.array(rig.states[-1][1])
+    # Replanned from the measured state, velocity included, as a replanning client does.
+    _, q_now, qd_now, _ = rig.states[-1]
     second_target = [0.3, -0.6, 0.4, 0.2, 0.5, 0.3]
-    second = rig.send(trajectory_message(NAMES, move(q_now, second_target)))
+    second = rig.send(trajectory_message(NAMES, move(JointState(q_now, qd_now, np.zeros(6)), second_target)))
     result = rig.result(first)
     print(f"\nfirst goal: code {result.error_code}: {result.error_string}")
     assert result.error_code == INVALID_GOAL and "replaced" in result.error_string
