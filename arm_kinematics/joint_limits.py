@@ -17,11 +17,10 @@ otherwise from defaults scaled by the joint's velocity limit (``a = 5·v_max``: 
 """
 import dataclasses
 import math
-import os
 
 import yaml
 
-from arm_kinematics.robot_description import RobotDescriptionError
+from arm_kinematics.robot_description import RobotDescriptionError, read_yaml_file
 
 DEFAULT_ACCELERATION_PER_VELOCITY = 5.0   # 1/s: a_max = 5 v_max
 DEFAULT_JERK_PER_VELOCITY = 25.0          # 1/s^2: j_max = 25 v_max
@@ -42,14 +41,7 @@ _SCALING = ("default_velocity_scaling_factor", "default_acceleration_scaling_fac
 
 def read_moveit_joint_limits(path):
     """{joint: {JointLimits field: value}} of a MoveIt joint_limits.yaml (only has_* = true entries)."""
-    path = os.fspath(path)
-    try:
-        with open(path, encoding="utf-8") as f:
-            tree = yaml.safe_load(f)
-    except OSError as e:
-        raise RobotDescriptionError(path, "<file>", f"cannot be read: {e.strerror}") from e
-    except yaml.YAMLError as e:
-        raise RobotDescriptionError(path, "<file>", f"is not valid YAML: {e}") from e
+    path, tree = read_yaml_file(path)
     if not isinstance(tree, dict) or not isinstance(tree.get("joint_limits"), dict):
         raise RobotDescriptionError(path, "joint_limits", "missing: a MoveIt joint_limits.yaml has "
                                     "a mapping joint_limits: {joint name: {max_velocity: ...}}")
@@ -119,3 +111,18 @@ def complete_limits(description, joint_limits_path=""):
                      "a_max = 5·v_max, j_max = 25·v_max (10 and 50 where v_max is unbounded). Give a "
                      "MoveIt joint_limits.yaml (parameter joint_limits) to set them")
     return dataclasses.replace(description, joints=tuple(joints)), notes
+
+
+def moveit_joint_limits_yaml(model):
+    """A MoveIt joint_limits.yaml of `model`'s limits: the companion of ``model.to_urdf()`` that
+    carries what a URDF cannot (acceleration and jerk); reading both back gives every limit."""
+    limits = {}
+    for i, name in enumerate(model.joint_names):
+        entry = {}
+        for key, value in (("velocity", model.velocity_limits[i]),
+                           ("acceleration", model.acceleration_limits[i]),
+                           ("jerk", model.jerk_limits[i]), ("effort", model.effort_limits[i])):
+            entry[f"has_{key}_limits"] = bool(math.isfinite(value))
+            entry[f"max_{key}"] = float(value) if math.isfinite(value) else 0.0
+        limits[name] = entry
+    return yaml.safe_dump({"joint_limits": limits}, sort_keys=False)

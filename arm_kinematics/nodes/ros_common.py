@@ -100,15 +100,15 @@ def declare_parameters(node, table):
 
 
 ROBOT_PARAMETERS = (
-    Parameter("robot", DEFAULT_ROBOT, "Robot description file: YAML of DESIGN.md, URDF, or xacro "
+    Parameter("robot", DEFAULT_ROBOT, "Robot description file: YAML of docs/design.md, URDF, or xacro "
               "(.xacro, .urdf.xacro)", read_only=True),
     Parameter("robot_description", "", "URDF XML of the robot (xacro markup is expanded); overrides "
               "`robot` when set", read_only=True),
     Parameter("robot_description_topic", "", "Wait for the URDF on this topic (std_msgs/String, "
               "transient local, e.g. /robot_description) when robot_description is empty; '' = use "
               "`robot`", read_only=True),
-    Parameter("robot_description_timeout", 60.0, "How long to wait on robot_description_topic before "
-              "giving up", "s", minimum=0.0, read_only=True),
+    Parameter("robot_description_timeout", 60.0, "How long to wait on robot_description_topic "
+              "before giving up", "s", minimum=0.0, read_only=True),
     Parameter("base_link", "", "Base link of the chain in a URDF", read_only=True),
     Parameter("tip_link", "", "Tip link of the chain in a URDF", read_only=True),
     Parameter("xacro_arguments", "", "Arguments of a xacro robot, 'name:=value name2:=value2'",
@@ -128,13 +128,11 @@ def declare_robot(node):
     else from the `robot` file (YAML, URDF or xacro). Each loader warning is logged once.
     """
     p = declare_parameters(node, ROBOT_PARAMETERS)
-    robot, urdf, topic, timeout = p.robot, p.robot_description, p.robot_description_topic, \
-        p.robot_description_timeout
-    base, tip, xacro_arguments, joint_limits, strict = p.base_link, p.tip_link, p.xacro_arguments, \
-        p.joint_limits, p.strict
-    if not urdf and topic:
-        urdf = wait_for_robot_description(node, topic, timeout)
-    loaded = load_robot_source(robot, urdf, base, tip, xacro_arguments, joint_limits, strict)
+    urdf = p.robot_description
+    if not urdf and p.robot_description_topic:
+        urdf = wait_for_robot_description(node, p.robot_description_topic, p.robot_description_timeout)
+    loaded = load_robot_source(p.robot, urdf, p.base_link, p.tip_link, p.xacro_arguments,
+                               p.joint_limits, p.strict)
     for note in loaded.notes:
         node.get_logger().warn(note)
     node.robot_urdf = loaded.urdf
