@@ -10,17 +10,18 @@ figures are computed from /joint_states, independently of what the controller re
 import numpy as np
 from builtin_interfaces.msg import Duration
 from rclpy.action import ActionClient
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from robot_samples import ROBOTS
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from arm_control.nodes.trajectory_action import FollowJointTrajectory
-from arm_kinematics.nodes.ros_common import RELIABLE
 
 PUMA = str(ROBOTS / "puma560.yaml")
 LOCKSTEP = 0.002                      # s of simulated time per control cycle (500 Hz)
 Q0 = [0.0, -0.5, 0.3, 0.0, 0.4, 0.0]  # rad, a PUMA pose away from singularities
+DEEP = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)   # keep what arrives while busy
 
 
 def duration(t):
@@ -50,7 +51,7 @@ class Rig:
         self.controller = ros.start("arm_controller", dict({"robot": robot, "command_interface": "effort"},
                                                             **(controller or {})))
         self.states = []              # (t, q, qd, effort)
-        ros.node.create_subscription(JointState, "/joint_states", self.on_state, RELIABLE)
+        ros.node.create_subscription(JointState, "/joint_states", self.on_state, DEEP)
         self.action = ActionClient(ros.node, FollowJointTrajectory, "/arm_controller/follow_joint_trajectory")
         ros.spin_until(lambda: len(self.states) > 20, 60.0, "the loop to run (20 lockstep cycles)")
         ros.spin_until(self.action.server_is_ready, 30.0, "the follow_joint_trajectory action server")
