@@ -10,7 +10,7 @@ Forces are read from /ft_sensor/wrench (tool on plane, in {T}) and turned into {
 """
 import numpy as np
 from arm_interfaces.msg import ControllerState
-from closed_loop_rig import LOCKSTEP, Rig, frictionless_puma, set_mode, set_parameters
+from closed_loop_rig import DEEP, LOCKSTEP, Rig, frictionless_puma, set_mode, set_parameters
 from geometry_msgs.msg import PoseStamped, WrenchStamped
 
 from arm_control.controllers.force import critical_force_damping
@@ -18,7 +18,6 @@ from arm_dynamics import mass_matrix
 from arm_dynamics.actuator import armature_inertias
 from arm_kinematics import RobotModel
 from arm_kinematics.nodes.conversions import pose_from_transform, vector_from_wrench
-from arm_kinematics.nodes.ros_common import RELIABLE
 
 Q_CONTACT = [0.0, -0.8, -0.2, 0.0, -0.9, 0.0]   # rad: the tool points down at the plane
 K_E, K_PF = 5000.0, 400.0
@@ -47,9 +46,9 @@ def test_force_regulation_step_disturbance_and_hybrid_slide(ros, tmp_path):
     wrenches, controller_states = {}, []
     ros.node.create_subscription(WrenchStamped, "/ft_sensor/wrench", lambda w: wrenches.__setitem__(
         round((w.header.stamp.sec + w.header.stamp.nanosec * 1e-9) / LOCKSTEP), vector_from_wrench(w.wrench)),
-        RELIABLE)
+        DEEP)
     ros.node.create_subscription(ControllerState, "/arm_controller/controller_state",
-                                 controller_states.append, 100)
+                                 controller_states.append, DEEP)
     target = ros.node.create_publisher(WrenchStamped, "/arm_controller/wrench_target", 10)
     ros.wait_for_subscriber(target)
 
