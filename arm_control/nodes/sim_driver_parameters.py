@@ -1,0 +1,104 @@
+"""The sim_driver's parameters: one table (PARAMETERS) with each description, unit and range."""
+from dataclasses import dataclass
+
+import numpy as np
+from rclpy.parameter import Parameter as RosParameter
+
+from arm_control.contact import ForceSensor, planes_from_parameters
+from arm_control.simulation import COMMAND_INTERFACES
+from arm_kinematics.nodes.ros_common import ROBOT_PARAMETERS, Parameter, declare_parameters, declare_robot
+
+ParameterType = RosParameter.Type
+
+
+def default_initial_positions(model):
+    """Zero where zero is within the limits, else the middle of the range."""
+    mid = 0.5 * (model.lower + model.upper)
+    return np.where((model.lower <= 0.0) & (model.upper >= 0.0), 0.0, mid)
+
+
+@dataclass
+class DriverParameters:
+    model: object
+    publish_rate: float
+    physics_rate: float
+    command_interface: str
+    time_mode: str
+    lockstep_period: float
+    command_timeout: float
+    initial_positions: np.ndarray
+    planes: tuple
+    sensor: ForceSensor
+    disturbance_torque: np.ndarray | None
+    disturbance_wrench_B: np.ndarray | None
+
+
+def _array(name, description, read_only=True):
+    """An optional double array (unset = empty), its range given in the description."""
+    return Parameter(name, ParameterType.DOUBLE_ARRAY, description, read_only=read_only)
+
+
+PARAMETERS = ROBOT_PARAMETERS + (
+    Parameter("publish_rate", 100.0, "Rate of /joint_states (realtime mode); the physics steps due "
+              "run in one batch per period", "Hz", 1.0, 2000.0),
+    Parameter("physics_rate", 1000.0, "Rate of the fixed simulation step", "Hz", 1.0, 20000.0),
+    Parameter("command_interface", "position", "Field of /joint_commands that drives the joints",
+              choices=COMMAND_INTERFACES),
+    Parameter("time_mode", "realtime", "realtime: steps follow the wall clock; lockstep: one "
+              "lockstep_period per /joint_commands message, /clock published",
+              choices=("realtime", "lockstep")),
+    Parameter("lockstep_period", 0.0, "Simulated time per command in lockstep; 0 = 1/publish_rate",
+              "s", 0.0, 10.0),
+    Parameter("command_timeout", 0.0, "Hold (position/velocity) or brake (effort) when no command "
+              "arrives for this long (wall clock); 0 = never", "s", 0.0, 3600.0),
+    Parameter("initial_positions", [float("nan")], "Initial joint positions in the model's joint "
+              "order; [nan] = zero or mid-range", "rad | m"),
+    _array("contact_plane_points", "Contact planes: a point on each surface in {B}, x y z per plane "
+           "[m] (finite)"),
+    _array("contact_plane_normals", "Contact planes: unit normal of each surface in {B}, pointing out "
+           "of the material, x y z per plane (non-zero; normalised)"),
+    _array("contact_stiffness", "Contact planes: environment stiffness k_e per plane [N/m] (> 0); "
+           "empty = no contact"),
+    _array("contact_damping", "Contact planes: damping per plane [N·s/m] (>= 0; empty = 0)"),
+    _array("contact_friction", "Contact planes: Coulomb friction coefficient per plane (>= 0; "
+           "empty = 0)"),
+    Parameter("ft_force_noise", 0.0, "Standard deviation of the Gaussian noise on each force "
+              "component of /ft_sensor/wrench", "N", 0.0, 1000.0),
+    Parameter("ft_torque_noise", 0.0, "Standard deviation of the Gaussian noise on each torque "
+              "component of /ft_sensor/wrench", "N·m", 0.0, 1000.0),
+    Parameter("ft_noise_seed", 0, "Seed of the force sensor's noise generator", "", 0, 2**31 - 1),
+    _array("disturbance_torque", "Effort interface: constant disturbance added to each joint's motor "
+           "torque, in the model's joint order [N·m | N]; empty = none; may change at run time",
+           read_only=False),
+    _array("disturbance_wrench", "Effort interface: constant wrench the environment applies to the "
+           "tool, fx fy fz nx ny nz in {B} about the tool origin [N, N·m]; empty = none; may change "
+           "at run time", read_only=False),
+)
+
+
+def declare_driver_parameters(node):
+    model = declare_robot(node)
+    p = declare_parameters(node, PARAMETERS)
+    q0 = (default_initial_positions(model) if np.isnan(p.initial_positions).all()
+          else np.array(p.initial_positions))
+
+    def values(name):
+        value = getattr(p, name)
+        return [] if value is None else list(value)
+    planes = planes_from_parameters(*(values(f"contact_{k}") for k in
+                                      ("plane_points", "plane_normals", "stiffness", "damping", "friction")))
+    sensor = ForceSensor(p.ft_force_noise, p.ft_torque_noise, p.ft_noise_seed)
+    return DriverParameters(model, p.publish_rate, p.physics_rate, p.command_interface, p.time_mode,
+                            p.lockstep_period or 1.0 / p.publish_rate, p.command_timeout, q0, planes, sensor,
+                            checked_disturbance("disturbance_torque", values("disturbance_torque"), model.n),
+                            checked_disturbance("disturbance_wrench", values("disturbance_wrench"), 6))
+
+
+def checked_disturbance(name, values, size):
+    """None for an empty list, else `size` finite values (ValueError naming the parameter)."""
+    values = [] if values is None else list(values)
+    if not values:
+        return None
+    if len(values) != size or not np.isfinite(values).all():
+        raise ValueError(f"parameter {name!r} needs {size} finite values, got {values}")
+    return np.array(values, dtype=float)
