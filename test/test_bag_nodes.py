@@ -31,12 +31,26 @@ from arm_control.bag import BagWriter, OfferedQoS
 ARM_BAG = os.path.join(os.path.dirname(sys.executable), "arm-bag")
 
 
+# Published best effort by bag_traffic.py: DDS may drop those before the recorder sees them (it
+# does on a loaded machine), so for them "no loss" cannot be promised, only order and no duplicate.
+BEST_EFFORT_TOPICS = {"/tool_twist"}
+
+
 def assert_every_message_recorded(bag, sent):
     messages, connections = read_with_rosbags(bag)
-    assert {t: len(v) for t, v in messages.items()} == sent
+    assert set(messages) == set(sent)
+    counts = {t: len(v) for t, v in messages.items()}
+    reliable = {t for t in sent if t not in BEST_EFFORT_TOPICS}
+    assert {t: counts[t] for t in reliable} == {t: sent[t] for t in reliable}
     for topic, items in messages.items():
-        if topic != "/robot_description":
-            assert seqs(items) == list(range(sent[topic])), f"{topic}: order or duplicates"
+        if topic == "/robot_description":
+            continue
+        numbers = seqs(items)
+        if topic in reliable:
+            assert numbers == list(range(sent[topic])), f"{topic}: order or duplicates"
+        else:
+            assert numbers == sorted(set(numbers)) and set(numbers) <= set(range(sent[topic])), topic
+            print(f"{topic} (best effort): {len(numbers)} of {sent[topic]} recorded")
     return messages, connections
 
 
@@ -50,7 +64,7 @@ def test_record_all_topics_no_loss_then_sigint(ros, tmp_path):
     messages, connections = assert_every_message_recorded(tmp_path / "bag", sent)
     assert messages["/robot_description"][0][1].data == "<robot name='test'/>"
     counts = decode_each_channel_alone(tmp_path / "bag" / "bag_0.mcap")
-    assert counts == sent
+    assert counts == {t: len(v) for t, v in messages.items()}
     info = yaml.safe_load((tmp_path / "bag" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     topics = {t["topic_metadata"]["name"]: t["topic_metadata"] for t in info["topics_with_message_count"]}
     assert topics["/robot_description"]["offered_qos_profiles"][0]["durability"] == "transient_local"
