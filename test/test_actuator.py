@@ -32,8 +32,21 @@ from arm_dynamics.pinocchio_backend import mass_matrix_pinocchio
 from arm_kinematics import RobotModel
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-MOTOR = DCMotor(armature_inductance=1e-3, armature_resistance=1.2, back_emf_constant=0.05,
-                torque_constant=0.05, rotor_inertia=1e-5, rotor_damping=1e-6)
+# k_e and k_m are equal in SI for an ideal motor; they differ here so that a law using one
+# where the other belongs (back-EMF k_e θ̇_m in F48, torque k_m i_a at the load) fails.
+MOTOR = DCMotor(armature_inductance=1e-3, armature_resistance=1.2, back_emf_constant=0.04,
+                torque_constant=0.07, rotor_inertia=1e-5, rotor_damping=1e-6)
+
+
+def test_gear_ratio_multiplies_motor_speed_and_joint_torque():
+    """F49 with numbers: a 50:1 reduction turns the motor 50× faster than the joint and gives the
+    joint 50× the motor's torque (power conservation alone cannot tell η from 1/η)."""
+    assert motor_speed_from_joint_speed(2.0, 50.0) == 100.0
+    assert joint_speed_from_motor_speed(100.0, 50.0) == 2.0
+    assert joint_torque_from_motor_torque(0.1, 50.0) == pytest.approx(5.0, rel=1e-15)
+    # the reflected rotor terms grow with η² = 2500 (F50)
+    assert effective_inertia(0.5, 1e-5, 50.0) == pytest.approx(0.5 + 2500 * 1e-5, rel=1e-15)
+    assert effective_damping(0.1, 1e-6, 50.0) == pytest.approx(0.1 + 2500 * 1e-6, rel=1e-15)
 
 
 def test_ideal_gearbox_conserves_power():
@@ -106,17 +119,20 @@ def test_current_step_is_the_exact_solution_of_the_circuit():
         k4 = armature_current_rate(MOTOR, x + h * k3, v, theta_dot_m)
         x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     assert armature_current_step(MOTOR, i, v, theta_dot_m, dt) == pytest.approx(x, rel=1e-12)
-    # a long step lands on the steady state (v − k_e θ̇_m)/r_a, however stiff
-    assert armature_current_step(MOTOR, i, v, theta_dot_m, 10.0) == pytest.approx((v - 0.05 * 40.0) / 1.2)
+    # a long step lands on the steady state (v − k_e θ̇_m)/r_a, however stiff (k_e = 0.04)
+    assert armature_current_step(MOTOR, i, v, theta_dot_m, 10.0) == pytest.approx((v - 0.04 * 40.0) / 1.2)
+    # F48 itself with numbers: (v − r i − k_e θ̇_m)/l_a
+    assert armature_current_rate(MOTOR, i, v, theta_dot_m) == pytest.approx(
+        (12.0 - 1.2 * 0.3 - 0.04 * 40.0) / 1e-3, rel=1e-14)
 
 
 @pytest.mark.parametrize("inductance", [5e-3, 0.0])
 @pytest.mark.parametrize("tau_g, coulomb", [(0.0, 0.0), (2.0, 0.5)])
 def test_dc_motor_reaches_its_closed_form_steady_state(inductance, tau_g, coulomb):
-    motor = DCMotor(inductance, 1.2, 0.05, 0.05, rotor_inertia=1e-5, rotor_damping=1e-6)
+    motor = DCMotor(inductance, 1.2, 0.04, 0.07, rotor_inertia=1e-5, rotor_damping=1e-6)
     joint = VoltageDrivenJoint(motor, gear_ratio=50.0, load_inertia=0.5, load_damping=0.1,
                                coulomb_friction=coulomb)
-    v, eta, r, k_e, k_m = 24.0, 50.0, 1.2, 0.05, 0.05
+    v, eta, r, k_e, k_m = 24.0, 50.0, 1.2, 0.04, 0.07
     b_eff = 0.1 + eta ** 2 * 1e-6
     # steady state: 0 = v − r i − k_e η θ̇ and 0 = η k_m i − b_eff θ̇ − f_c − τ_g (θ̇ > 0)
     speed = (eta * k_m * v - r * (tau_g + coulomb)) / (r * b_eff + eta ** 2 * k_m * k_e)

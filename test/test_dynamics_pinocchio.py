@@ -128,22 +128,14 @@ def pinocchio_reference(model, Q, QD, QDD, W=None):
     return np.array(tau), np.array(M), np.array(G), np.array(V)
 
 
-def robots_with_inertia():
-    params = []
-    for path in ROBOT_FILES:
-        tree = yaml.safe_load(path.read_text())
-        has_inertia = any("inertial" in j for j in tree.get("joints", []))
-        marks = () if has_inertia else (pytest.mark.skip(reason=f"{path.name} has no inertial data"),)
-        params.append(pytest.param(path, id=path.stem, marks=marks))
-    return params
-
-
 # ---- every robot file ---------------------------------------------------------------------------
 
 
-@pytest.fixture(scope="module", params=robots_with_inertia())
+@pytest.fixture(scope="module", params=ROBOT_FILES, ids=[p.stem for p in ROBOT_FILES])
 def robot_case(request):
     model = RobotModel.from_yaml(request.param)
+    # every shipped robot file carries link inertias: one without would drop these checks
+    assert any(j.inertial is not None for j in model.joints), f"{request.param.name} has no inertial data"
     rng = np.random.default_rng(20240605)
     Q, QD, QDD = random_states(model, rng, STATES)
     return model, Q, QD, QDD, pinocchio_reference(model, Q, QD, QDD)

@@ -36,8 +36,8 @@ ROBOT_FILES = sorted((ROOT / "config" / "robots").glob("*.yaml"))
 @pytest.fixture(scope="module", params=ROBOT_FILES, ids=[p.stem for p in ROBOT_FILES])
 def model(request):
     m = RobotModel.from_yaml(request.param)
-    if all(j.inertial is None for j in m.joints):
-        pytest.skip(f"{request.param.name} has no inertial data")
+    # every shipped robot file carries link inertias: one without would drop these checks
+    assert any(j.inertial is not None for j in m.joints), f"{request.param.name} has no inertial data"
     return m
 
 
@@ -186,7 +186,7 @@ def test_euler_lagrange_equations_from_the_lagrangian_alone(model):
         dp_dt = (momentum(*path(t + ht)) - momentum(*path(t - ht))) / (2 * ht)
         dL_dq = np.array([(lagrangian(q + hq * e, qd) - lagrangian(q - hq * e, qd)) / (2 * hq)
                           for e in np.eye(n)])
-        tau = inverse_dynamics(model, q, qd, qdd)
+        tau = inverse_dynamics(model, q, qd, qdd, method="lagrange")
         np.testing.assert_allclose(dp_dt - dL_dq, tau, rtol=0, atol=1e-6 * max(1.0, np.abs(tau).max()))
 
 
