@@ -65,3 +65,35 @@ def puma_0_6_T_craig(Q, a2, a3, d3, d4):
     zero, one = np.zeros_like(px), np.ones_like(px)
     rows = [[r11, r12, r13, px], [r21, r22, r23, py], [r31, r32, r33, pz], [zero, zero, zero, one]]
     return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
+
+
+# ---- a test-only robot with a non-identity station {S} and tool {T} --------------------------
+# Every shipped robot file has an identity station, where ^B_S T = ^S_B T and a mix-up of the
+# two cannot show. This variant of the PUMA 560 puts its base at (1, 2, 0.5) m in {S}, turned
+# 90° about z_S, and its tool 0.1 m out along z_6, turned 90° about x_6. The transforms are typed
+# here by hand from those words, not computed by the code under test.
+STATION = {"xyz": [1.0, 2.0, 0.5], "rpy": [0.0, 0.0, float(np.pi / 2)]}
+TOOL = {"xyz": [0.0, 0.0, 0.1], "rpy": [float(np.pi / 2), 0.0, 0.0]}
+S_B_T = np.array([[0.0, -1.0, 0.0, 1.0],      # x_B = y_S, y_B = −x_S; origin of {B} at (1, 2, 0.5)
+                  [1.0, 0.0, 0.0, 2.0],
+                  [0.0, 0.0, 1.0, 0.5],
+                  [0.0, 0.0, 0.0, 1.0]])
+B_S_T = np.array([[0.0, 1.0, 0.0, -2.0],      # (^S_B T)⁻¹: Rᵀ and −Rᵀ p
+                  [-1.0, 0.0, 0.0, 1.0],
+                  [0.0, 0.0, 1.0, -0.5],
+                  [0.0, 0.0, 0.0, 1.0]])
+N_T_T = np.array([[1.0, 0.0, 0.0, 0.0],       # y_T = z_6, z_T = −y_6; 0.1 m along z_6
+                  [0.0, 0.0, -1.0, 0.0],
+                  [0.0, 1.0, 0.0, 0.1],
+                  [0.0, 0.0, 0.0, 1.0]])
+
+
+def write_station_robot(directory, base="puma560"):
+    """Write `base`.yaml with the STATION and TOOL above to `directory`; returns the path."""
+    import yaml
+
+    tree = yaml.safe_load((ROBOTS / f"{base}.yaml").read_text())
+    tree.update(name=f"{base}_station", station=STATION, tool=TOOL)
+    path = pathlib.Path(directory) / f"{base}_station.yaml"
+    path.write_text(yaml.safe_dump(tree, sort_keys=False))
+    return str(path)

@@ -2,7 +2,9 @@
 
 Each test session gets its own ROS_DOMAIN_ID with localhost-only discovery, so parallel runs
 and other processes on the machine do not see each other. Node output goes to log files that
-are printed when a test fails; every process is stopped (SIGINT, then SIGKILL) at teardown.
+are printed when a test fails; every process is stopped (SIGINT, then SIGKILL) at teardown, and
+an unclean exit (a node that crashes or hangs while stopping, or dies unnoticed during the test)
+fails the test with the node's name, exit code and the tail of its log.
 """
 import os
 import signal
@@ -23,6 +25,21 @@ def pick_domain_id():
     return 1 + (os.getpid() % 101)
 
 
+STOP_GRACE = 10.0   # s from SIGINT to exit; rclpy nodes need well under 1 s here
+LOG_TAIL_LINES = 30
+
+
+class WatchedPopen(subprocess.Popen):
+    """A Popen that remembers whether the test waited for the exit (and so judged its code)."""
+
+    exit_awaited = False
+
+    def wait(self, timeout=None):
+        code = super().wait(timeout)
+        self.exit_awaited = True
+        return code
+
+
 class NodeProcess:
     def __init__(self, name, popen, log_path):
         self.name, self.popen, self.log_path = name, popen, log_path
@@ -31,19 +48,35 @@ class NodeProcess:
         with open(self.log_path, errors="replace") as f:
             return f.read()
 
+    def log_tail(self, lines=LOG_TAIL_LINES):
+        return "\n".join(self.log().splitlines()[-lines:])
+
     def alive(self):
         return self.popen.poll() is None
 
-    def stop(self, grace=8.0):
+    def stop(self, grace=STOP_GRACE):
         """SIGINT and wait; SIGKILL after `grace` s. Returns the exit code."""
-        if self.popen.poll() is None:
-            self.popen.send_signal(signal.SIGINT)
-            try:
-                self.popen.wait(timeout=grace)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.popen.pid, signal.SIGKILL)
-                self.popen.wait()
-        return self.popen.returncode
+        return self.stop_and_judge(grace)[0]
+
+    def stop_and_judge(self, grace=STOP_GRACE):
+        """Stop as stop() does; returns (exit code, None or why the exit was not clean).
+
+        Clean: exit 0 within `grace` s of SIGINT; or, for a process that had already ended,
+        exit 0, or any code the test waited for (``proc.popen.wait()``: the test judged it).
+        """
+        if self.popen.poll() is not None:
+            code = self.popen.returncode
+            if code == 0 or self.popen.exit_awaited:
+                return code, None
+            return code, f"exited with code {code} during the test, unnoticed by it"
+        self.popen.send_signal(signal.SIGINT)
+        try:
+            code = self.popen.wait(timeout=grace)
+        except subprocess.TimeoutExpired:
+            os.killpg(self.popen.pid, signal.SIGKILL)
+            self.popen.wait()
+            return self.popen.returncode, f"did not exit within {grace:g} s of SIGINT (killed)"
+        return code, None if code == 0 else f"exited with code {code} after SIGINT"
 
 
 class RosGraph:
@@ -73,7 +106,7 @@ class RosGraph:
             cmd += ["--ros-args", *ros]
         log_path = os.path.join(self.log_dir, f"{executable}-{len(self.processes)}.log")
         log = open(log_path, "w")
-        popen = subprocess.Popen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT,
+        popen = WatchedPopen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT,
                                  start_new_session=True)
         log.close()
         proc = NodeProcess(executable, popen, log_path)
@@ -133,11 +166,20 @@ class RosGraph:
 
     # ---- teardown -----------------------------------------------------------------------
     def close(self):
-        codes = {p.name: p.stop() for p in reversed(self.processes)}
+        """Stop every process (last started first) and the test node.
+
+        Returns a list of unclean exits, each naming the node with its exit code and log tail.
+        """
+        unclean = []
+        for p in reversed(self.processes):
+            code, why = p.stop_and_judge()
+            if why is not None:
+                unclean.append(f"{p.name} (pid {p.popen.pid}) {why}; last lines of its log "
+                               f"{p.log_path}:\n{p.log_tail()}")
         self.executor.shutdown()
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
-        return codes
+        return unclean
 
 
 def _param_text(value):

@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 import pytest
-from robot_samples import ROBOTS
+from robot_samples import ROBOTS, S_B_T
 
 from arm_kinematics import RobotModel
 from arm_kinematics.ik import solve_ik
@@ -165,3 +165,16 @@ def test_numeric_on_a_closed_form_arm_when_asked():
     r = solve_ik(m, m.fk(q), seed=q + 0.05, solver="numeric", timeout=0.5)
     assert r.success and r.solver_used == "numeric" and np.allclose(r.q, q, atol=1e-4)
     assert math.isfinite(r.solve_time) and r.iterations >= 1
+
+
+@pytest.mark.parametrize("solver", ["numeric", "analytic"])
+def test_goal_in_a_turned_station_with_a_turned_tool(station_robot_path, solver):
+    """F14 with ^S_B T ≠ I and a rotated tool: the goal ^S_G T is built with the hand-typed
+    ^S_B T (robot_samples), so dropping the station or using ^S_B T for ^B_S T fails."""
+    m = RobotModel.from_yaml(station_robot_path)
+    q = np.array([0.4, -0.9, 0.3, 0.6, -0.8, 1.2])
+    B_G_T = m.fk(q)
+    r = solve_ik(m, S_B_T @ B_G_T, goal_frame="station", seed=q + 0.05, solver=solver, timeout=0.5)
+    assert r.success, r.message
+    position_error, rotation_error = reached(m, r.q, B_G_T)
+    assert position_error <= 1e-5 and rotation_error <= 1e-4

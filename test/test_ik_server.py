@@ -1,6 +1,7 @@
-"""ik_server as a real process: /compute_ik solutions and every error code."""
+"""ik_server as a real process: /compute_ik solutions, its goal frames and every error code."""
 import numpy as np
 import pytest
+from robot_samples import S_B_T
 from arm_interfaces.msg import ErrorCode
 from arm_interfaces.srv import ComputeIK
 from builtin_interfaces.msg import Duration
@@ -9,6 +10,7 @@ from sensor_msgs.msg import JointState
 
 from arm_kinematics import RobotModel
 from arm_kinematics.nodes.conversions import pose_from_transform
+from arm_kinematics.nodes.ros_common import RELIABLE
 
 
 @pytest.fixture
@@ -49,6 +51,55 @@ def test_numeric_solver_and_a_goal_in_the_station_frame(ros, ik):
                                       timeout=Duration(sec=0, nanosec=50_000_000)))
     assert r.error_code.val == ErrorCode.SUCCESS, r.message
     np.testing.assert_allclose(model.fk(np.array(r.solution.position)), model.fk(q), atol=2e-5)
+
+
+def test_goals_in_a_turned_station_in_the_base_and_in_a_link_frame(ros, station_robot_path):
+    """ik_server's own goal conversion (header.frame_id) on a robot whose station and tool are
+    turned: ^S_B T and ^B_S T are the hand-typed matrices of robot_samples, not the model's."""
+    model = RobotModel.from_yaml(station_robot_path)
+    ros.start("ik_server", {"robot": station_robot_path})
+    client = ros.node.create_client(ComputeIK, "/compute_ik")
+    q = np.array([0.4, -0.9, 0.3, 0.6, -0.8, 1.2])
+    B_G_T = model.fk(q)
+    seed = JointState(name=model.joint_names, position=(q + 0.05).tolist())
+
+    def solved(request, what):
+        request.seed = seed
+        r = ros.call(client, request)
+        assert r.error_code.val == ErrorCode.SUCCESS, f"{what}: {r.message}"
+        np.testing.assert_allclose(model.fk(np.array(r.solution.position)), B_G_T, rtol=0, atol=1e-8,
+                                   err_msg=what)
+        return r
+
+    solved(goal_request(B_G_T), "goal in the base frame (empty frame_id)")
+    solved(goal_request(B_G_T, model.base_frame), "goal in the base frame by name")
+    solved(goal_request(S_B_T @ B_G_T, "station"), "goal in the station {S}")
+    solved(goal_request(S_B_T @ B_G_T, "station", solver="numeric",
+                        timeout=Duration(sec=0, nanosec=200_000_000)), "numeric, goal in {S}")
+
+    # A goal in a moving link frame needs the arm's configuration from /joint_states.
+    q_ref = np.array([0.2, -0.5, 0.4, 0.0, 0.3, 0.0])
+    link_G_T = np.linalg.inv(model.fk(q_ref, "link_2")) @ B_G_T
+    r = ros.call(client, goal_request(link_G_T, "link_2"))
+    assert r.error_code.val == ErrorCode.FRAME_TRANSFORM_FAILURE, r.message
+    assert r.message == ("target.header.frame_id 'link_2' moves with the arm and no /joint_states "
+                         "has been received to place it")
+    states = ros.node.create_publisher(JointState, "/joint_states", RELIABLE)
+    ros.wait_for_subscriber(states)
+    states.publish(JointState(name=model.joint_names, position=q_ref.tolist()))
+    responses = []
+
+    def placed():
+        if not responses or responses[-1].error_code.val == ErrorCode.FRAME_TRANSFORM_FAILURE:
+            request = goal_request(link_G_T, "link_2")
+            request.seed = seed
+            responses.append(ros.call(client, request))
+        return responses[-1].error_code.val != ErrorCode.FRAME_TRANSFORM_FAILURE
+
+    ros.spin_until(placed, 20.0, "ik_server to place link_2 from /joint_states")
+    assert responses[-1].error_code.val == ErrorCode.SUCCESS, responses[-1].message
+    np.testing.assert_allclose(model.fk(np.array(responses[-1].solution.position)), B_G_T,
+                               rtol=0, atol=1e-8)
 
 
 def test_error_codes(ros, ik):

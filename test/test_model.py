@@ -6,7 +6,7 @@ import pathlib
 
 import numpy as np
 import pytest
-from robot_samples import puma_0_6_T_craig, sample
+from robot_samples import B_S_T, N_T_T, S_B_T, puma_0_6_T_craig, sample
 
 from arm_kinematics import RobotModel
 from arm_kinematics.model import UnknownFrameError
@@ -215,3 +215,20 @@ def test_bad_input_is_rejected_with_a_message(robot):
         robot.fk(np.zeros(robot.n), "link_99")
     with pytest.raises(ValueError, match="joint number"):
         robot.link_transform(0, 0.0)
+
+
+def test_station_and_tool_rotation_of_a_robot_file(station_robot_path):
+    """^S_B T, ^B_S T and ^N_T T of a file with a turned station and tool, against the matrices
+    typed by hand in robot_samples (the shipped files all have an identity station)."""
+    m = RobotModel.from_yaml(station_robot_path)
+    np.testing.assert_allclose(m.S_B_T, S_B_T, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(m.B_S_T, B_S_T, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(m.N_T_T, N_T_T, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(B_S_T @ S_B_T, np.eye(4), rtol=0, atol=1e-15)   # typed consistently
+    q = np.array([0.4, -0.9, 0.3, 0.6, -0.8, 1.2])
+    B_W_T = m.fk(q, "wrist")
+    np.testing.assert_allclose(m.fk(q), B_W_T @ N_T_T, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(m.fk(q, "station"), B_S_T, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(m.fk(q, "tool", reference="station"), S_B_T @ B_W_T @ N_T_T,
+                               rtol=0, atol=1e-14)
+    np.testing.assert_allclose(m.fk_batch(q[None], "station")[0], B_S_T, rtol=0, atol=1e-15)
