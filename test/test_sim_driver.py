@@ -38,29 +38,65 @@ def test_publishes_joint_states_and_follows_a_position_command(ros, driver):
                    "joint_2 alone to move")
 
 
-def test_motion_respects_the_velocity_limit(ros, driver):
-    _, received, commands = driver
-    commands.publish(JointState(name=["joint_1"], position=[3.0]))   # v_max = 3 rad/s
-    ros.spin_until(lambda: latest_positions(received)[0] > 1.0, 10.0, "joint_1 to move")
-    speeds = [abs(v) for m in received for v in m.velocity[:1]]
-    assert max(speeds) <= 3.0 + 1e-9
+def stamp_seconds(msg):
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
+def test_motion_respects_the_velocity_limit(ros, robot_path):
+    """The speed is measured, not read from the driver's velocity field: finite differences of
+    the published positions over their stamps. Lockstep time, so each stamp is exactly the
+    simulated time of its positions, however loaded the machine."""
+    ros.start("sim_driver", {"robot": robot_path("planar_3r"), "time_mode": "lockstep",
+                             "lockstep_period": 0.01, "physics_rate": 1000.0})
+    states = []
+    ros.node.create_subscription(JointState, "/joint_states", states.append, RELIABLE)
+    commands = ros.node.create_publisher(JointState, "/joint_commands", RELIABLE)
+    ros.spin_until(lambda: states, 20.0, "the initial joint state")
+    ros.wait_for_subscriber(commands)
+    moving = [states[-1]]
+    for k in range(1, 131):                              # 1.3 s of simulated time
+        commands.publish(JointState(name=["joint_1"], position=[3.0]))   # v_max = 3 rad/s
+        ros.spin_until(lambda k=k: round(stamp_seconds(states[-1]) * 100) == k, 10.0,
+                       f"the state after command {k}")
+        moving.append(states[-1])
+    t = np.array([stamp_seconds(m) for m in moving])
+    q = np.array([m.position[0] for m in moving])
+    np.testing.assert_allclose(np.diff(t), 0.01, rtol=1e-9)
+    speed = np.abs(np.diff(q)) / np.diff(t)
+    assert np.all(speed <= 3.0 * (1 + 1e-9)), f"fastest step {speed.max():.6f} rad/s > 3"
+    assert speed.max() > 3.0 * (1 - 1e-6), "the arm reached its velocity limit, so the test checks it"
+    assert q[-1] > 2.9
 
 
 def test_bad_commands_are_rejected_and_the_driver_keeps_running(ros, driver):
+    """Each bad command is rejected with its own message (logged, throttled to 1 s) and moves
+    nothing; a good command after them is still followed."""
+    import time
+
     proc, received, commands = driver
     commands.publish(JointState(name=["joint_1"], position=[0.3]))
     ros.spin_until(lambda: np.isclose(latest_positions(received)[0], 0.3, atol=1e-9), 10.0, "joint_1 at 0.3")
-    for bad in (JointState(name=["no_such_joint"], position=[1.0]),
-                JointState(name=["joint_1"], position=[float("nan")]),
-                JointState(name=["joint_1", "joint_2"], position=[1.0]),
-                JointState(name=["joint_1"], position=[10.0])):          # beyond the limit
+    cases = [
+        (JointState(name=["no_such_joint"], position=[1.0]),
+         "rejected /joint_commands: unknown joint 'no_such_joint' (model joints: joint_1, joint_2, joint_3)"),
+        (JointState(name=["joint_1"], position=[float("nan")]),
+         "rejected /joint_commands: position of 'joint_1' is not finite (nan)"),
+        (JointState(name=["joint_1", "joint_2"], position=[1.0]),
+         "rejected /joint_commands: position has 1 entries for 2 names"),
+        (JointState(name=["joint_1"], position=[10.0]),              # beyond the limit
+         "rejected /joint_commands: position command: joint joint_1 = 10 is outside its limits "
+         "[-3.14159, 3.14159]"),
+    ]
+    for bad, message in cases:
         commands.publish(bad)
-    count = len(received)
-    ros.spin_until(lambda: len(received) > count + 40, 10.0, "more joint states")
-    assert proc.alive()
-    np.testing.assert_allclose(latest_positions(received)[0], 0.3, atol=1e-9)
-    log = proc.log()
-    assert "unknown joint 'no_such_joint'" in log or "not finite" in log or "outside" in log
+        ros.spin_until(lambda m=message: any(line.endswith(m) for line in proc.log().splitlines()),
+                       10.0, f"the log line {message!r}")
+        assert proc.alive()
+        np.testing.assert_allclose(latest_positions(received), [0.3, 0.0, 0.0], atol=1e-9)
+        time.sleep(1.1)   # the warning is throttled to one a second: let the next one through
+    commands.publish(JointState(name=["joint_1"], position=[-0.2]))
+    ros.spin_until(lambda: np.isclose(latest_positions(received)[0], -0.2, atol=1e-9), 10.0,
+                   "joint_1 at -0.2 after the bad commands")
 
 
 def test_reset_returns_to_the_initial_positions(ros, driver):
