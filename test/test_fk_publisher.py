@@ -6,6 +6,7 @@ from arm_interfaces.msg import ErrorCode
 from arm_interfaces.srv import ComputeFK
 from geometry_msgs.msg import PoseArray, PoseStamped, TwistStamped
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from robot_samples import N_T_T, S_B_T
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -96,13 +97,17 @@ def test_compute_fk_errors_name_the_field(ros, puma):
 
 
 def test_bad_joint_states_give_no_output_and_no_crash(ros, puma):
+    """Bad /joint_states are skipped with a warning. No fixed wait: a good state published after
+    them comes out as the first and only /tool_pose, so the bad ones (delivered in order before
+    it) produced nothing."""
     path, model = puma
     proc = ros.start("fk_publisher", {"robot": path})
     poses, descriptions = [], []
-    ros.node.create_subscription(PoseStamped, "/tool_pose", poses.append, RELIABLE)
+    tool_poses = ros.node.create_subscription(PoseStamped, "/tool_pose", poses.append, RELIABLE)
     ros.node.create_subscription(String, "/robot_description", descriptions.append, LATCHED)
     states = ros.node.create_publisher(JointState, "/joint_states", RELIABLE)
     ros.wait_for_subscriber(states)
+    ros.spin_until(lambda: tool_poses.get_publisher_count() > 0, 20.0, "the /tool_pose publisher")
     ros.spin_until(lambda: descriptions, 20.0, "/robot_description (transient local)")
     urdf_model = pin.buildModelFromXML(descriptions[0].data)
     assert urdf_model.nq == model.n
@@ -112,10 +117,38 @@ def test_bad_joint_states_give_no_output_and_no_crash(ros, puma):
                 JointState(name=names, position=[0.0] * 5),
                 JointState(name=names, position=[float("nan")] + [0.0] * 5)):
         states.publish(bad)
-    for _ in range(60):   # ~1.2 s for the bad messages to arrive and be rejected
-        ros.executor.spin_once(timeout_sec=0.02)
-    assert poses == [] and proc.alive()
-    states.publish(JointState(name=names, position=[0.0] * 6))
-    ros.spin_until(lambda: poses, 10.0, "/tool_pose after a good joint state")
-    np.testing.assert_allclose(transform_from_pose(poses[-1].pose), model.fk(np.zeros(6)), atol=1e-12)
-    assert "ignored /joint_states" in proc.log()
+    good = np.array([0.3, -0.2, 0.1, 0.4, -0.5, 0.6])
+    states.publish(JointState(name=names, position=good.tolist()))
+    ros.spin_until(lambda: poses, 20.0, "/tool_pose after a good joint state")
+    assert len(poses) == 1 and proc.alive()
+    np.testing.assert_allclose(transform_from_pose(poses[0].pose), model.fk(good), rtol=0, atol=1e-12)
+    # the warning is throttled (2 s): the first bad state's is the one logged
+    warning = f"ignored /joint_states: unknown joint 'nope' (model joints: {', '.join(names)})"
+    assert any(line.endswith(warning) for line in proc.log().splitlines()), proc.log()
+
+
+def test_station_and_turned_tool_in_poses_and_compute_fk(ros, station_robot_path):
+    """/tool_pose carries the turned tool ^N_T T and /compute_fk answers in the station {S}
+    through ^S_B T; both matrices are typed by hand in robot_samples."""
+    model = RobotModel.from_yaml(station_robot_path)
+    ros.start("fk_publisher", {"robot": station_robot_path})
+    poses = []
+    tool_poses = ros.node.create_subscription(PoseStamped, "/tool_pose", poses.append, RELIABLE)
+    states = ros.node.create_publisher(JointState, "/joint_states", RELIABLE)
+    ros.wait_for_subscriber(states)
+    ros.spin_until(lambda: tool_poses.get_publisher_count() > 0, 20.0, "the /tool_pose publisher")
+    q = np.array([0.4, -0.9, 0.3, 0.6, -0.8, 1.2])
+    states.publish(JointState(name=model.joint_names, position=q.tolist()))
+    ros.spin_until(lambda: poses, 20.0, "/tool_pose")
+    B_W_T = model.fk(q, "wrist")
+    np.testing.assert_allclose(transform_from_pose(poses[-1].pose), B_W_T @ N_T_T, rtol=0, atol=1e-12)
+
+    client = ros.node.create_client(ComputeFK, "/compute_fk")
+    request = ComputeFK.Request(fk_link_names=["tool", "link_3", "base"], frame_id="station")
+    request.robot_state = JointState(name=model.joint_names, position=q.tolist())
+    r = ros.call(client, request)
+    assert r.error_code.val == ErrorCode.SUCCESS, r.message
+    expected = [S_B_T @ B_W_T @ N_T_T, S_B_T @ model.fk(q, "link_3"), S_B_T]
+    for name, pose, T in zip(request.fk_link_names, r.pose_stamped, expected, strict=True):
+        assert pose.header.frame_id == "station"
+        np.testing.assert_allclose(transform_from_pose(pose.pose), T, rtol=0, atol=1e-12, err_msg=name)
