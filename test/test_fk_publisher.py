@@ -39,7 +39,7 @@ def test_tool_pose_and_compute_fk_follow_the_driver(ros, puma):
     target = np.array([0.5, -0.4, 0.3, 0.8, -0.6, 1.1])
     commands.publish(JointState(name=model.joint_names, position=target.tolist()))
     ros.spin_until(lambda: states and np.allclose(states[-1].position, target, atol=1e-9) and poses
-                   and np.allclose(transform_from_pose(poses[-1].pose), model.fk(target), atol=1e-12),
+                   and np.allclose(transform_from_pose(poses[-1].pose), model.fk(target), rtol=0, atol=1e-12),
                    20.0, "/tool_pose at the commanded configuration")
     assert poses[-1].header.frame_id == model.base_frame
     # Each twist is J(q) q̇ of the joint state with the same stamp: check those taken while moving.

@@ -253,9 +253,9 @@ def test_general_pieper_geometry(seed, prismatic, parallel_12, case):
 def test_canonical_chain_reproduces_a_modified_dh_table():
     m = load("puma560")
     chain = modified_dh_chain(m)
-    assert np.allclose(chain.alpha, [j.alpha for j in m.joints], atol=1e-12)
-    assert np.allclose(chain.a, [j.a for j in m.joints], atol=1e-12)
-    assert np.allclose(chain.d, [j.d for j in m.joints], atol=1e-12)
+    assert np.allclose(chain.alpha, [j.alpha for j in m.joints], rtol=0, atol=1e-12)
+    assert np.allclose(chain.a, [j.a for j in m.joints], rtol=0, atol=1e-12)
+    assert np.allclose(chain.d, [j.d for j in m.joints], rtol=0, atol=1e-12)
 
 
 # ---- goals (F14), limits, failure statuses ------------------------------------------------------------
@@ -266,7 +266,7 @@ def test_goal_in_the_station_with_a_tool_offset():
     S_G_T = m.S_B_T @ m.fk(q)                            # the goal {G} for the tool, in {S}
     r = solve_ik(m, S_G_T, goal_frame="station", seed=q + 0.01)
     assert r.success and np.allclose(r.q, q, atol=1e-9)
-    assert np.allclose(m.S_B_T @ m.fk(r.q, "tool"), S_G_T, atol=1e-12)
+    assert np.allclose(m.S_B_T @ m.fk(r.q, "tool"), S_G_T, rtol=0, atol=1e-12)
     # the same goal for the wrist instead: ^B_W T = ^B_S T ^S_G T ^T_W T
     B_W_T = np.linalg.inv(m.S_B_T) @ S_G_T @ np.linalg.inv(m.N_T_T)
     r = solve_ik(m, B_W_T, tip="wrist", seed=q + 0.01)
@@ -292,7 +292,7 @@ def test_solutions_outside_the_limits_are_dropped():
     m = variant("planar_3r", joints={1: {"limits": dict(lower=0.1, upper=2.6, **limits)}})   # elbow up only
     r = solve_ik(m, m.fk([0.3, -1.0, 0.5]), all_solutions=True)    # an elbow-down goal
     assert r.success and len(r.solutions) == 1 and r.q[1] == pytest.approx(1.0)
-    assert np.allclose(m.fk(r.q), m.fk([0.3, -1.0, 0.5]), atol=1e-12)
+    assert np.allclose(m.fk(r.q), m.fk([0.3, -1.0, 0.5]), rtol=0, atol=1e-12)
     m = variant("planar_3r", joints={1: {"limits": dict(lower=2.0, upper=2.6, **limits)}})
     r = solve_ik(m, m.fk([0.3, 1.0, 0.5]))                          # both elbows (±1.0) are outside
     assert not r.success and r.status == "NO_IK_SOLUTION" and "joint limits" in r.message

@@ -1,11 +1,11 @@
 """ik_server as a real process: /compute_ik solutions, its goal frames and every error code."""
 import numpy as np
 import pytest
-from robot_samples import S_B_T
 from arm_interfaces.msg import ErrorCode
 from arm_interfaces.srv import ComputeIK
 from builtin_interfaces.msg import Duration
 from geometry_msgs.msg import PoseStamped
+from robot_samples import S_B_T
 from sensor_msgs.msg import JointState
 
 from arm_kinematics import RobotModel

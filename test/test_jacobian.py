@@ -64,7 +64,7 @@ def test_rotation_rate_f18_of_a_constant_spin():
     R = rotation_z(w * t)
     c, s = np.cos(w * t), np.sin(w * t)
     R_dot = w * np.array([[-s, -c, 0], [c, -s, 0], [0, 0, 0]])
-    assert np.allclose(angular_velocity_from_rotation_derivative(R, R_dot), [0.0, 0.0, w], atol=1e-15)
+    assert np.allclose(angular_velocity_from_rotation_derivative(R, R_dot), [0.0, 0.0, w], rtol=0, atol=1e-15)
 
 
 def test_point_velocity_f17_matches_differentiated_motion():
@@ -110,14 +110,14 @@ def test_craig_example_5_3_two_link_arm():
         s1, c1, s2, c2 = np.sin(q[0]), np.cos(q[0]), np.sin(q[1]), np.cos(q[1])
         s12, c12 = np.sin(q.sum()), np.cos(q.sum())
         lv = link_velocities(m, q, qd)
-        assert np.allclose(lv.tool_v, [l1 * s2 * qd[0], l1 * c2 * qd[0] + l2 * qd.sum(), 0.0], atol=1e-14)
-        assert np.allclose(lv.tool_omega, [0.0, 0.0, qd.sum()], atol=1e-15)
+        assert np.allclose(lv.tool_v, [l1 * s2 * qd[0], l1 * c2 * qd[0] + l2 * qd.sum(), 0.0], rtol=0, atol=1e-14)
+        assert np.allclose(lv.tool_omega, [0.0, 0.0, qd.sum()], rtol=0, atol=1e-15)
         J3 = np.array([[l1 * s2, 0.0], [l1 * c2 + l2, l2]])
         J0 = np.array([[-l1 * s1 - l2 * s12, -l2 * s12], [l1 * c1 + l2 * c12, l2 * c12]])
         for J in (m.jacobian(q, "tool"), jacobian_from_propagation(m, q, "tool")):
-            assert np.allclose(J[:2], J3, atol=1e-14)
+            assert np.allclose(J[:2], J3, rtol=0, atol=1e-14)
         for J in (m.jacobian(q), jacobian_from_propagation(m, q)):
-            assert np.allclose(J[:2], J0, atol=1e-14) and np.allclose(J[5], [1.0, 1.0])
+            assert np.allclose(J[:2], J0, rtol=0, atol=1e-14) and np.allclose(J[5], [1.0, 1.0])
 
 
 def test_link_velocities_match_pinocchio(robot):
@@ -167,7 +167,7 @@ def test_jacobian_in_link_frames_f23_matches_pinocchio_local(robot):
             assert np.abs(robot.jacobian(q, f"link_{k}", f"link_{k}") - J).max() < 1e-12
             R = robot.fk(q, f"link_{k}")[:3, :3].T      # ^k_0 R
             J0 = robot.jacobian(q, "base", f"link_{k}")
-            assert np.allclose(np.vstack((R @ J0[:3], R @ J0[3:])), J, atol=1e-12)
+            assert np.allclose(np.vstack((R @ J0[:3], R @ J0[3:])), J, rtol=0, atol=1e-12)
 
 
 def test_jacobian_times_rates_is_the_derivative_of_fk(robot):
@@ -207,7 +207,7 @@ def test_wrist_singularity_of_the_puma_is_reported():
     report = singularity_report(m, q)
     assert report.near_singular and report.sigma_min < 1e-12 and report.condition_number > 1e12
     assert report.joints_involved == ("joint_4", "joint_6")
-    assert np.allclose(np.abs(report.joint_direction), [0, 0, 0, np.sqrt(0.5), 0, np.sqrt(0.5)], atol=1e-12)
+    assert np.allclose(np.abs(report.joint_direction), [0, 0, 0, np.sqrt(0.5), 0, np.sqrt(0.5)], rtol=0, atol=1e-12)
     J = m.jacobian(q)
     assert np.abs(J @ report.joint_direction).max() < 1e-12          # that joint motion does nothing
     assert np.abs(J.T @ report.cartesian_direction).max() < 1e-12    # nothing moves the tool that way

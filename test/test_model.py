@@ -63,7 +63,7 @@ def test_link_transform_is_the_seed_f12_matrix():
     for q in rng.uniform(-2, 2, size=(50, 6)):
         for i, (alpha, a, d, theta) in enumerate(rows):
             d_i, th_i = (d + q[i], theta) if m.joint_types[i] == "prismatic" else (d, theta + q[i])
-            assert np.allclose(m.link_transform(i + 1, q[i]), seed_f12(alpha, a, d_i, th_i), atol=1e-14)
+            assert np.allclose(m.link_transform(i + 1, q[i]), seed_f12(alpha, a, d_i, th_i), rtol=0, atol=1e-14)
 
 
 def test_standard_dh_link_transform_is_rz_tz_tx_rx():
@@ -75,7 +75,7 @@ def test_standard_dh_link_transform_is_rz_tz_tx_rx():
             d_i, th_i = (d + q[i], theta) if m.joint_types[i] == "prismatic" else (d, theta + q[i])
             expected = (elementary("Rz", th_i) @ elementary("Tz", d_i)
                         @ elementary("Tx", a) @ elementary("Rx", alpha))
-            assert np.allclose(m.link_transform(i + 1, q[i]), expected, atol=1e-14)
+            assert np.allclose(m.link_transform(i + 1, q[i]), expected, rtol=0, atol=1e-14)
 
 
 def test_factorisation_pre_motion_post_reproduces_every_link_transform(robot):
@@ -83,7 +83,7 @@ def test_factorisation_pre_motion_post_reproduces_every_link_transform(robot):
     for q in sample(robot, rng, 30):
         for i in range(robot.n):
             T = robot.pre[i] @ robot.motion(i, q[i]) @ robot.post[i]
-            assert np.allclose(T, robot.link_transform(i + 1, q[i]), atol=1e-14)
+            assert np.allclose(T, robot.link_transform(i + 1, q[i]), rtol=0, atol=1e-14)
 
 
 def test_link_frames_are_the_products_of_link_transforms(robot):
@@ -94,7 +94,7 @@ def test_link_frames_are_the_products_of_link_transforms(robot):
         assert np.array_equal(frames[0], np.eye(4))
         for i, A in enumerate(robot.link_transforms(q)):
             T = T @ A
-            assert np.allclose(frames[i + 1], T, atol=1e-14)
+            assert np.allclose(frames[i + 1], T, rtol=0, atol=1e-14)
 
 
 def test_planar_3r_matches_craig_example_3_3():
@@ -107,12 +107,12 @@ def test_planar_3r_matches_craig_example_3_3():
     c12, s12 = np.cos(Q[:, 0] + Q[:, 1]), np.sin(Q[:, 0] + Q[:, 1])
     c123, s123 = np.cos(Q.sum(axis=1)), np.sin(Q.sum(axis=1))
     T = m.fk_batch(Q)
-    assert np.allclose(T[:, 0, 0], c123, atol=1e-14) and np.allclose(T[:, 1, 0], s123, atol=1e-14)
-    assert np.allclose(T[:, 0, 3], L1 * c1 + L2 * c12 + L3 * c123, atol=1e-14)
-    assert np.allclose(T[:, 1, 3], L1 * s1 + L2 * s12 + L3 * s123, atol=1e-14)
-    assert np.allclose(T[:, 2, 3], 0.0, atol=1e-15)
+    assert np.allclose(T[:, 0, 0], c123, rtol=0, atol=1e-14) and np.allclose(T[:, 1, 0], s123, rtol=0, atol=1e-14)
+    assert np.allclose(T[:, 0, 3], L1 * c1 + L2 * c12 + L3 * c123, rtol=0, atol=1e-14)
+    assert np.allclose(T[:, 1, 3], L1 * s1 + L2 * s12 + L3 * s123, rtol=0, atol=1e-14)
+    assert np.allclose(T[:, 2, 3], 0.0, rtol=0, atol=1e-15)
     W = m.fk_batch(Q, frame="wrist")
-    assert np.allclose(W[:, 0, 3], L1 * c1 + L2 * c12, atol=1e-14)
+    assert np.allclose(W[:, 0, 3], L1 * c1 + L2 * c12, rtol=0, atol=1e-14)
 
 
 def test_puma560_matches_craig_eq_3_14():
@@ -142,15 +142,15 @@ def test_named_frames_f59(robot):
     assert np.array_equal(robot.fk(q, "base"), np.eye(4))
     assert np.array_equal(robot.fk(q, robot.base_frame), np.eye(4))
     assert np.allclose(robot.fk(q, "wrist"), frames[-1], atol=0)
-    assert np.allclose(robot.fk(q, "tool"), frames[-1] @ robot.N_T_T, atol=1e-15)
+    assert np.allclose(robot.fk(q, "tool"), frames[-1] @ robot.N_T_T, rtol=0, atol=1e-15)
     assert np.array_equal(robot.fk(q, robot.tool_frame), robot.fk(q, "tool"))
-    assert np.allclose(robot.fk(q, "station") @ robot.S_B_T, np.eye(4), atol=1e-15)     # {S} in {B}
+    assert np.allclose(robot.fk(q, "station") @ robot.S_B_T, np.eye(4), rtol=0, atol=1e-15)     # {S} in {B}
     # reference frames: ^S_T T = ^S_B T ^B_T T, and ^A_C T = (^B_A T)^-1 ^B_C T
-    assert np.allclose(robot.fk(q, "tool", reference="station"), robot.S_B_T @ robot.fk(q), atol=1e-14)
+    assert np.allclose(robot.fk(q, "tool", reference="station"), robot.S_B_T @ robot.fk(q), rtol=0, atol=1e-14)
     A = robot.fk(q, "link_2")
     assert np.allclose(robot.fk(q, "tool", reference="link_2"), inverse_transform(A) @ robot.fk(q),
                        atol=1e-14)
-    assert np.allclose(robot.fk(q, "link_2", reference="link_2"), np.eye(4), atol=1e-14)
+    assert np.allclose(robot.fk(q, "link_2", reference="link_2"), np.eye(4), rtol=0, atol=1e-14)
 
 
 def test_station_and_tool_from_the_file_are_used():
@@ -174,9 +174,9 @@ def test_link_axes_are_the_joint_axes_in_link_frames(robot):
     Z, P = robot.joint_axes(frames)
     for i in range(robot.n):
         R, p = frames[i + 1][:3, :3], frames[i + 1][:3, 3]
-        assert np.allclose(R @ robot.link_axes[i], Z[i], atol=1e-14)
+        assert np.allclose(R @ robot.link_axes[i], Z[i], rtol=0, atol=1e-14)
         # the axis point lies on the axis
-        assert np.allclose(np.cross(Z[i], R @ robot.link_axis_points[i] + p - P[i]), 0.0, atol=1e-14)
+        assert np.allclose(np.cross(Z[i], R @ robot.link_axis_points[i] + p - P[i]), 0.0, rtol=0, atol=1e-14)
     if robot.dh_convention == "modified":
         assert np.array_equal(robot.link_axes, np.tile([0.0, 0.0, 1.0], (robot.n, 1)))
 

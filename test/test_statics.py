@@ -65,11 +65,11 @@ def test_base_reaction_is_the_tool_wrench_moved_to_the_base(robot):
         f0 = T[:3, :3] @ wrench[:3]
         n0 = T[:3, :3] @ wrench[3:] + np.cross(T[:3, 3], f0)
         forces = link_forces(robot, q, wrench)
-        assert np.allclose(forces.f[0], f0, atol=1e-12) and np.allclose(forces.n[0], n0, atol=1e-12)
+        assert np.allclose(forces.f[0], f0, rtol=0, atol=1e-12) and np.allclose(forces.n[0], n0, rtol=0, atol=1e-12)
         # and every ^i f_i is the same force seen in {i}
         frames = robot.link_frames(q)
         for i in range(1, robot.n + 1):
-            assert np.allclose(frames[i][:3, :3] @ forces.f[i], f0, atol=1e-12)
+            assert np.allclose(frames[i][:3, :3] @ forces.f[i], f0, rtol=0, atol=1e-12)
 
 
 def test_craig_example_5_7_two_link_arm():
@@ -85,8 +85,8 @@ def test_craig_example_5_7_two_link_arm():
     for q, (fx, fy) in zip(rng.uniform(-3, 3, (50, 2)), rng.normal(size=(50, 2)), strict=True):
         expected = [l1 * np.sin(q[1]) * fx + (l2 + l1 * np.cos(q[1])) * fy, l2 * fy]
         wrench = [fx, fy, 0.0, 0.0, 0.0, 0.0]
-        assert np.allclose(link_forces(m, q, wrench).tau, expected, atol=1e-14)
-        assert np.allclose(static_torques(m, q, wrench), expected, atol=1e-14)
+        assert np.allclose(link_forces(m, q, wrench).tau, expected, rtol=0, atol=1e-14)
+        assert np.allclose(static_torques(m, q, wrench), expected, rtol=0, atol=1e-14)
 
 
 def test_a_prismatic_joint_carries_the_force_along_its_axis():

@@ -232,8 +232,8 @@ def test_rotation_aligning_z():
     for axis in list(np.eye(3)) + list(-np.eye(3)) + list(rng.normal(size=(50, 3))):
         u = axis / np.linalg.norm(axis)
         A = rotation_aligning_z(u)
-        assert np.allclose(A @ [0, 0, 1], u, atol=1e-15)
-        assert np.allclose(A.T @ A, np.eye(3), atol=1e-15) and np.isclose(np.linalg.det(A), 1.0)
+        assert np.allclose(A @ [0, 0, 1], u, rtol=0, atol=1e-15)
+        assert np.allclose(A.T @ A, np.eye(3), rtol=0, atol=1e-15) and np.isclose(np.linalg.det(A), 1.0)
     for axis in list(np.eye(3)) + list(-np.eye(3)):          # exact signed permutations
         assert set(np.abs(rotation_aligning_z(axis)).ravel()) == {0.0, 1.0}
 
