@@ -19,6 +19,7 @@ def test_lspb_blend_time_satisfies_the_textbook_blend_condition():
         t_h, theta_h = t_f / 2, (theta_0 + theta_f) / 2
         assert acc * t_b == pytest.approx((theta_h - theta_b) / (t_h - t_b), rel=1e-12)
         assert acc * t_b**2 - acc * t_f * t_b + (theta_f - theta_0) == pytest.approx(0.0, abs=1e-11)
+        assert 0.0 < t_b <= t_f / 2     # the smaller root: the blends meet at most half-way
 
 
 def test_lspb_trajectory_against_its_closed_form_pieces():
