@@ -110,7 +110,8 @@ def test_craig_example_5_3_two_link_arm():
         s1, c1, s2, c2 = np.sin(q[0]), np.cos(q[0]), np.sin(q[1]), np.cos(q[1])
         s12, c12 = np.sin(q.sum()), np.cos(q.sum())
         lv = link_velocities(m, q, qd)
-        assert np.allclose(lv.tool_v, [l1 * s2 * qd[0], l1 * c2 * qd[0] + l2 * qd.sum(), 0.0], rtol=0, atol=1e-14)
+        assert np.allclose(lv.tool_v, [l1 * s2 * qd[0], l1 * c2 * qd[0] + l2 * qd.sum(), 0.0],
+                           rtol=0, atol=1e-14)
         assert np.allclose(lv.tool_omega, [0.0, 0.0, qd.sum()], rtol=0, atol=1e-15)
         J3 = np.array([[l1 * s2, 0.0], [l1 * c2 + l2, l2]])
         J0 = np.array([[-l1 * s1 - l2 * s12, -l2 * s12], [l1 * c1 + l2 * c12, l2 * c12]])
@@ -207,7 +208,8 @@ def test_wrist_singularity_of_the_puma_is_reported():
     report = singularity_report(m, q)
     assert report.near_singular and report.sigma_min < 1e-12 and report.condition_number > 1e12
     assert report.joints_involved == ("joint_4", "joint_6")
-    assert np.allclose(np.abs(report.joint_direction), [0, 0, 0, np.sqrt(0.5), 0, np.sqrt(0.5)], rtol=0, atol=1e-12)
+    assert np.allclose(np.abs(report.joint_direction), [0, 0, 0, np.sqrt(0.5), 0, np.sqrt(0.5)],
+                       rtol=0, atol=1e-12)
     J = m.jacobian(q)
     assert np.abs(J @ report.joint_direction).max() < 1e-12          # that joint motion does nothing
     assert np.abs(J.T @ report.cartesian_direction).max() < 1e-12    # nothing moves the tool that way

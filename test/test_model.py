@@ -63,7 +63,8 @@ def test_link_transform_is_the_seed_f12_matrix():
     for q in rng.uniform(-2, 2, size=(50, 6)):
         for i, (alpha, a, d, theta) in enumerate(rows):
             d_i, th_i = (d + q[i], theta) if m.joint_types[i] == "prismatic" else (d, theta + q[i])
-            assert np.allclose(m.link_transform(i + 1, q[i]), seed_f12(alpha, a, d_i, th_i), rtol=0, atol=1e-14)
+            assert np.allclose(m.link_transform(i + 1, q[i]), seed_f12(alpha, a, d_i, th_i),
+                               rtol=0, atol=1e-14)
 
 
 def test_standard_dh_link_transform_is_rz_tz_tx_rx():
@@ -107,7 +108,8 @@ def test_planar_3r_matches_craig_example_3_3():
     c12, s12 = np.cos(Q[:, 0] + Q[:, 1]), np.sin(Q[:, 0] + Q[:, 1])
     c123, s123 = np.cos(Q.sum(axis=1)), np.sin(Q.sum(axis=1))
     T = m.fk_batch(Q)
-    assert np.allclose(T[:, 0, 0], c123, rtol=0, atol=1e-14) and np.allclose(T[:, 1, 0], s123, rtol=0, atol=1e-14)
+    assert np.allclose(T[:, 0, 0], c123, rtol=0, atol=1e-14)
+    assert np.allclose(T[:, 1, 0], s123, rtol=0, atol=1e-14)
     assert np.allclose(T[:, 0, 3], L1 * c1 + L2 * c12 + L3 * c123, rtol=0, atol=1e-14)
     assert np.allclose(T[:, 1, 3], L1 * s1 + L2 * s12 + L3 * s123, rtol=0, atol=1e-14)
     assert np.allclose(T[:, 2, 3], 0.0, rtol=0, atol=1e-15)
@@ -146,7 +148,8 @@ def test_named_frames_f59(robot):
     assert np.array_equal(robot.fk(q, robot.tool_frame), robot.fk(q, "tool"))
     assert np.allclose(robot.fk(q, "station") @ robot.S_B_T, np.eye(4), rtol=0, atol=1e-15)     # {S} in {B}
     # reference frames: ^S_T T = ^S_B T ^B_T T, and ^A_C T = (^B_A T)^-1 ^B_C T
-    assert np.allclose(robot.fk(q, "tool", reference="station"), robot.S_B_T @ robot.fk(q), rtol=0, atol=1e-14)
+    assert np.allclose(robot.fk(q, "tool", reference="station"), robot.S_B_T @ robot.fk(q),
+                       rtol=0, atol=1e-14)
     A = robot.fk(q, "link_2")
     assert np.allclose(robot.fk(q, "tool", reference="link_2"), inverse_transform(A) @ robot.fk(q),
                        atol=1e-14)

@@ -105,7 +105,8 @@ def test_reset_returns_to_the_initial_positions(ros, driver):
     ros.spin_until(lambda: np.isclose(latest_positions(received)[2], 1.0, atol=1e-9), 10.0, "joint_3 at 1")
     response = ros.call(ros.node.create_client(Trigger, "/sim_driver/reset"), Trigger.Request())
     assert response.success
-    ros.spin_until(lambda: np.allclose(latest_positions(received), 0.0, rtol=0, atol=1e-12), 10.0, "the reset pose")
+    ros.spin_until(lambda: np.allclose(latest_positions(received), 0.0, rtol=0, atol=1e-12), 10.0,
+                   "the reset pose")
 
 
 def test_a_bad_robot_file_stops_the_driver_with_a_message(ros, tmp_path):

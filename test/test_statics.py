@@ -65,7 +65,8 @@ def test_base_reaction_is_the_tool_wrench_moved_to_the_base(robot):
         f0 = T[:3, :3] @ wrench[:3]
         n0 = T[:3, :3] @ wrench[3:] + np.cross(T[:3, 3], f0)
         forces = link_forces(robot, q, wrench)
-        assert np.allclose(forces.f[0], f0, rtol=0, atol=1e-12) and np.allclose(forces.n[0], n0, rtol=0, atol=1e-12)
+        assert np.allclose(forces.f[0], f0, rtol=0, atol=1e-12)
+        assert np.allclose(forces.n[0], n0, rtol=0, atol=1e-12)
         # and every ^i f_i is the same force seen in {i}
         frames = robot.link_frames(q)
         for i in range(1, robot.n + 1):

@@ -1,0 +1,162 @@
+"""Mutation testing of the pure packages with mutmut (run by `./arm mutate [target] [file]`).
+
+Each target is mutated in its own scratch copy of the tree, build/mutate/<target>/, so the
+worktree is never touched and the mutmut configuration (a [mutmut] section in setup.cfg, which
+mutmut reads from its working directory) does not have to live in the project's own files.
+Every target gets a fast test selection: the pure tests of that package and its doctests, no
+ROS node tests. mutmut then runs, per mutant, only the tests that called the mutated function
+(it records that in a first, unmutated run) and stops at the first failure.
+
+    ./arm mutate                          every target, one after the other
+    ./arm mutate arm_dynamics             one target
+    ./arm mutate arm_dynamics actuator    one file of a target (arm_dynamics/actuator.py)
+
+The summary (killed / survived / timeout per file) is printed and written to
+build/mutate/<target>/summary.txt, with the diff of every surviving mutant in survivors.txt.
+"""
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from collections import Counter, defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+VENV_PYTHON = ROOT / ".venv-mutate" / "bin" / "python"
+MUTMUT = ROOT / ".venv-mutate" / "bin" / "mutmut"
+
+# Pure test files per target: fast, no ROS, and between them they cite every formula row of
+# the package (docs/formulas.md).
+KINEMATICS_TESTS = ["test_rotations", "test_quaternions", "test_model", "test_jacobian", "test_statics",
+                    "test_ik_analytic", "test_ik_numeric", "test_fk_pinocchio", "test_urdf",
+                    "test_robot_files", "test_robot_description_errors"]
+DYNAMICS_TESTS = ["test_accelerations", "test_actuator", "test_dynamics_pinocchio", "test_inertia",
+                  "test_lagrange", "test_newton_euler"]
+TRAJECTORY_TESTS = ["test_trajectory_cartesian", "test_trajectory_lspb", "test_trajectory_planner",
+                    "test_trajectory_polynomial", "test_trajectory_ruckig"]
+TARGETS = {
+    # target: (source path mutated, test files, doctest paths)
+    "arm_kinematics": ("arm_kinematics", KINEMATICS_TESTS, ["arm_kinematics"]),
+    "arm_dynamics": ("arm_dynamics", DYNAMICS_TESTS, ["arm_dynamics"]),
+    "arm_control.trajectory": ("arm_control/trajectory", TRAJECTORY_TESTS, ["arm_control/trajectory"]),
+    "arm_control.simulation": ("arm_control/simulation.py", ["test_simulation"],
+                               ["arm_control/simulation.py"]),
+}
+PACKAGES = ["arm_kinematics", "arm_dynamics", "arm_control"]
+# ROS adapters are not pure code: they are neither mutated nor imported (no rclpy here).
+NOT_MUTATED = ["*/nodes/*"]
+
+
+def write_scratch(target, only_file):
+    source, tests, doctests = TARGETS[target]
+    work = ROOT / "build" / "mutate" / (f"{target}-{only_file}" if only_file else target)
+    # mutants/ keeps mutmut's cached results; a fresh copy of the sources invalidates them.
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    ignore = shutil.ignore_patterns("__pycache__", "*.egg-info")
+    for name in PACKAGES + ["test", "config"]:
+        shutil.copytree(ROOT / name, work / name, ignore=ignore)
+    shutil.copy(ROOT / "pyproject.toml", work / "pyproject.toml")
+    selection = [f"test/{t}.py" for t in tests] + doctests
+    selection += [f"--ignore={p}/nodes" for p in PACKAGES] + ["--ignore=arm_control/bringup.py"]
+    other = [p for p in PACKAGES + ["config"] if not source.startswith(p)]
+    if source.startswith("arm_control/"):
+        # arm_control is copied whole except the mutated part (mutmut copies that itself).
+        other += [str(p.relative_to(ROOT)) for p in (ROOT / "arm_control").iterdir()
+                  if p.name != "__pycache__" and not source.startswith(str(p.relative_to(ROOT)))]
+    only = [f"{source}/{only_file}.py"] if only_file else []
+    lines = ["[mutmut]", f"source_paths = {source}", "also_copy =", *[f"    {p}" for p in other],
+             "do_not_mutate =", *[f"    {p}" for p in NOT_MUTATED],
+             "pytest_add_cli_args_test_selection =", *[f"    {a}" for a in selection],
+             "timeout_multiplier = 10.0", "use_git_change_detection = false"]
+    if only:
+        lines += ["only_mutate =", *[f"    {p}" for p in only]]
+    (work / "setup.cfg").write_text("\n".join(lines) + "\n")
+    return work
+
+
+def summarise(work, target):
+    """Count mutant outcomes per source file from mutmut's result files."""
+    counts = defaultdict(Counter)
+    survivors = []
+    out = subprocess.run([str(MUTMUT), "results", "--all", "true"], cwd=work, capture_output=True,
+                         text=True)
+    for line in out.stdout.splitlines():
+        name, _, status = line.strip().rpartition(": ")
+        if not name:
+            continue
+        counts[_file_of(name)][status] += 1
+        if status == "survived":
+            survivors.append(name)
+    report = [f"mutation results of {target} ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())})"]
+    total = Counter()
+    for path in sorted(counts):
+        c = counts[path]
+        total += c
+        report.append(f"  {path}: " + ", ".join(f"{k} {v}" for k, v in sorted(c.items())))
+    report.append("  total: " + ", ".join(f"{k} {v}" for k, v in sorted(total.items())))
+    killed, n = total["killed"], sum(total.values()) - total["not checked"]
+    if n:
+        report.append(f"  score (killed / checked): {killed}/{n} = {100.0 * killed / n:.1f}%")
+    text = "\n".join(report)
+    (work / "summary.txt").write_text(text + "\n")
+    diffs = []
+    for name in survivors:
+        shown = subprocess.run([str(MUTMUT), "show", name], cwd=work, capture_output=True, text=True)
+        diffs.append(f"===== {name}\n{shown.stdout}")
+    (work / "survivors.txt").write_text("\n".join(diffs))
+    (work / "survivors.json").write_text(json.dumps(survivors, indent=1))
+    return text
+
+
+def _file_of(mutant_name):
+    # arm_kinematics.rotations.x_rot__mutmut_3 / arm_kinematics.model.xǁRobotModelǁfk__mutmut_1
+    dotted = mutant_name.split("__mutmut_")[0].rsplit(".", 1)[0]
+    return dotted.replace(".", "/") + ".py"
+
+
+def run(target, only_file, max_children):
+    work = write_scratch(target, only_file)
+    return run_in(work, target, max_children)
+
+
+def run_in(work, target, max_children):
+    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    env.pop("VIRTUAL_ENV", None)
+    start = time.monotonic()
+    cmd = [str(MUTMUT), "run", "--max-children", str(max_children)]
+    print(f"[mutate] {target}: {' '.join(cmd)} in {work} (progress: mutmut.log)", flush=True)
+    # mutmut draws a progress spinner; keep it out of the terminal, in mutmut.log.
+    with open(work / "mutmut.log", "w") as log:
+        code = subprocess.run(cmd, cwd=work, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
+    print(f"[mutate] {target}: mutmut exit {code} after {time.monotonic() - start:.0f} s", flush=True)
+    print(summarise(work, target), flush=True)
+    return code
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="./arm mutate", description=__doc__.split("\n")[0])
+    parser.add_argument("target", nargs="?", choices=sorted(TARGETS),
+                        help="package to mutate (all if omitted)")
+    parser.add_argument("file", nargs="?", help="one module of the target, e.g. actuator")
+    parser.add_argument("--max-children", type=int, default=2, help="parallel mutant runs (2 cores here)")
+    parser.add_argument("--summary", action="store_true",
+                        help="only summarise the last (possibly interrupted) run, do not mutate")
+    args = parser.parse_args(argv)
+    if not MUTMUT.exists():
+        sys.exit(f"{MUTMUT} is missing: ./arm mutate creates it")
+    targets = [args.target] if args.target else list(TARGETS)
+    if args.summary:
+        for t in targets:
+            work = ROOT / "build" / "mutate" / (f"{t}-{args.file}" if args.file else t)
+            print(summarise(work, t) if (work / "mutants").is_dir() else f"{t}: no run in {work}")
+        return 0
+    codes = [run(t, args.file, args.max_children) for t in targets]
+    return max(codes)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
