@@ -167,3 +167,87 @@ def test_voltage_driven_joint_matches_a_fine_integration_during_the_transient():
 def test_bad_input(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+# ---- holes found by mutation testing (docs/mutation.md) -----------------------------------------
+
+
+def test_time_constants_in_closed_form():
+    """(l_a/r_a, I_eff r_a / (r_a b_eff + η² k_m k_e)) with the numbers of MOTOR on a 30:1 gear."""
+    joint = VoltageDrivenJoint(MOTOR, gear_ratio=30.0, load_inertia=0.2, load_damping=0.05)
+    inertia, damping = 0.2 + 900 * 1e-5, 0.05 + 900 * 1e-6
+    electrical, mechanical = joint.time_constants()
+    assert electrical == pytest.approx(1e-3 / 1.2, rel=1e-14)
+    assert mechanical == pytest.approx(inertia * 1.2 / (1.2 * damping + 900 * 0.07 * 0.04), rel=1e-14)
+    free = VoltageDrivenJoint(DCMotor(0.0, 1.0, 0.0, 0.1), gear_ratio=2.0, load_inertia=0.1)
+    assert free.time_constants() == (0.0, np.inf)        # no braking at all: no mechanical constant
+    # with neither time constant finite and > 0 a step still runs (one RK4 step) and is exact:
+    # no torque without current (v = 0), so θ̇ stays put
+    np.testing.assert_allclose(free.step([0.0, 1.0, 0.0], 0.0, 0.0, 0.1), [0.1, 1.0, 0.0],
+                               rtol=0, atol=1e-15)
+
+
+def test_an_instant_circuit_reports_no_current_rate_and_keeps_float_state():
+    motor = DCMotor(0.0, 1.2, 0.04, 0.07, rotor_inertia=1e-5)
+    joint = VoltageDrivenJoint(motor, gear_ratio=10.0, load_inertia=0.1)
+    d = joint.derivative(np.array([0.0, 2.0, 5.0]), 12.0, 0.0)
+    assert d[0] == 2.0 and d[2] == 0.0                    # di/dt "is reported as 0" when l_a = 0
+    i_ss = (12.0 - 0.04 * 20.0) / 1.2
+    tau = 10.0 * 0.07 * i_ss
+    assert d[1] == pytest.approx(tau / (0.1 + 100 * 1e-5), rel=1e-14)
+    state = joint.step([0, 0, 0], 12.0, 0.0, 1e-3)         # integers in: a float state out
+    assert state.dtype == float and state[2] == pytest.approx(12.0 / 1.2 - 0.04 * 10.0 * state[1] / 1.2,
+                                                             rel=1e-12)
+
+
+def test_joints_without_an_actuator_block_have_no_friction_or_rotor_terms():
+    model = planar_3r()
+    assert all(j.actuator is None for j in model.joints)
+    np.testing.assert_array_equal(armature_inertias(model), np.zeros(3))
+    np.testing.assert_array_equal(joint_damping(model), np.zeros(3))
+    np.testing.assert_array_equal(joint_friction_torques(model, [1.0, -2.0, 0.5]), np.zeros(3))
+
+
+def test_joint_friction_passes_the_smoothing_velocity_on():
+    model = RobotModel.from_yaml(ROOT / "config" / "robots" / "puma560.yaml")
+    f_c = np.array([j.actuator.coulomb_friction if j.actuator else 0.0 for j in model.joints])
+    qd = np.full(model.n, 1e-3)
+    smooth = joint_friction_torques(model, qd, smoothing_velocity=1e-2)
+    np.testing.assert_allclose(smooth, joint_damping(model) * qd + f_c * np.tanh(0.1), rtol=1e-14)
+
+
+def test_small_gear_ratios_and_zero_load_inertia_are_valid():
+    assert joint_torque_from_motor_torque(2.0, 0.5) == 1.0            # a step-up gear (η < 1)
+    joint = VoltageDrivenJoint(MOTOR, gear_ratio=10.0, load_inertia=0.0)   # the rotor alone
+    assert np.isfinite(joint.step(np.zeros(3), 1.0, 0.0, 1e-3)).all()
+    electrical = 1e-3 / 1.2
+    dt = 10 * 0.25 * electrical * (1 - 1e-9)               # exactly 10 sub-steps
+    joint.step(np.zeros(3), 1.0, 0.0, dt, max_substeps=10)
+    with pytest.raises(ValueError, match=r"needs 10 substeps"):
+        joint.step(np.zeros(3), 1.0, 0.0, dt, max_substeps=9)
+
+
+def planar_3r():
+    return RobotModel.from_yaml(ROOT / "config" / "robots" / "planar_3r.yaml")
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: joint_speed_from_motor_speed(1.0, True),
+     "gear_ratio must be a positive finite number, got True"),
+    (lambda: DCMotor(1e-3, 0.0, 0.05, 0.05),
+     "DCMotor.armature_resistance must be finite and > 0, got 0.0"),
+    (lambda: armature_current_rate(DCMotor(0.0, 1.0, 0.05, 0.05), 0.0, 1.0, 0.0),
+     "armature_current_rate needs armature_inductance > 0 (l_a = 0 is algebraic)"),
+    (lambda: armature_current_step(MOTOR, 0.0, 1.0, 0.0, -1e-3), "dt must be >= 0, got -0.001"),
+    (lambda: VoltageDrivenJoint(DCMotor(1e-3, 1.0, 0.05, 0.05), 10.0, 0.0).step(np.zeros(3), 1.0, 0.0,
+                                                                                  1e-3),
+     "load_inertia + rotor_inertia must be > 0"),
+    (lambda: joint_friction_torques(planar_3r(), [0.0, 0.0]),
+     "qd must be finite with last axis 3, got shape (2,)"),
+    (lambda: joint_friction_torques(planar_3r(), [0.0, np.nan, 0.0]),
+     "qd must be finite with last axis 3, got shape (3,)"),
+])
+def test_bad_input_messages_in_full(call, message):
+    with pytest.raises(ValueError) as error:
+        call()
+    assert str(error.value) == message
