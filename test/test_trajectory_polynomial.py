@@ -194,3 +194,11 @@ def test_bad_arguments_raise_value_errors_naming_them():
         cubic_via_heuristic([0.0, 1.0, 2.0], [0.0, 1.0, 1.0])
     with pytest.raises(ValueError, match="one entry per via point"):
         via_velocities_heuristic([0.0, 1.0, 2.0], [0.0, 1.0])
+
+
+def test_cubic_trajectory_passes_both_end_velocities_on():
+    """A mutation run found the end velocities of cubic_trajectory untested (both were 0)."""
+    traj = cubic_trajectory([1.0, -2.0], [3.0, 0.5], 2.0, thetadot_0=[0.5, -1.0], thetadot_f=[-0.25, 2.0])
+    p, v, _ = traj.evaluate([0.0, 2.0])
+    np.testing.assert_allclose(p, [[1.0, -2.0], [3.0, 0.5]], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(v, [[0.5, -1.0], [-0.25, 2.0]], rtol=0, atol=1e-14)
