@@ -78,16 +78,70 @@ def write_scratch(target, only_file):
     return work
 
 
-def summarise(work, target):
-    """Count mutant outcomes per source file from mutmut's result files."""
-    counts = defaultdict(Counter)
-    survivors = []
+def mutmut_statuses(work):
+    """{mutant name: mutmut's status} of the run in `work`."""
     out = subprocess.run([str(MUTMUT), "results", "--all", "true"], cwd=work, capture_output=True,
                          text=True)
+    statuses = {}
     for line in out.stdout.splitlines():
         name, _, status = line.strip().rpartition(": ")
-        if not name:
-            continue
+        if name:
+            statuses[name] = status
+    return statuses
+
+
+def recheck(work, target, max_children):
+    """Run every survivor again in a fresh process with its file's tests (see RECHECK_WHY)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    source, tests, _ = TARGETS[target]
+    done_path = work / "recheck.json"
+    done = json.loads(done_path.read_text()) if done_path.exists() else {}
+    todo = [n for n, s in mutmut_statuses(work).items() if s == "survived" and n not in done]
+    print(f"[mutate] {target}: rechecking {len(todo)} survivors in fresh processes", flush=True)
+
+    def one(name):
+        path = _file_of(name)
+        stem = Path(path).stem
+        own = [f"test/{t}.py" for t in tests
+               if stem in (ROOT / "test" / f"{t}.py").read_text()] or [f"test/{t}.py" for t in tests]
+        env = dict(os.environ, MUTANT_UNDER_TEST=name, PYTHONDONTWRITEBYTECODE="1", OMP_NUM_THREADS="1")
+        cmd = [str(VENV_PYTHON), "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "--rootdir=.",
+               "--doctest-modules", path, *own]
+        try:
+            code = subprocess.run(cmd, cwd=work / "mutants", env=env, capture_output=True,
+                                  timeout=600).returncode
+        except subprocess.TimeoutExpired:
+            code = "timeout"
+        return name, "survived" if code == 0 else "killed"
+
+    with ThreadPoolExecutor(max_children) as pool:
+        for k, (name, status) in enumerate(pool.map(one, todo)):
+            done[name] = status
+            if k % 20 == 0 or k == len(todo) - 1:
+                done_path.write_text(json.dumps(done, indent=1))
+                print(f"[mutate]   {k + 1}/{len(todo)} rechecked", flush=True)
+    done_path.write_text(json.dumps(done, indent=1))
+
+
+# mutmut runs each mutant only with the tests that called the mutated function in its first,
+# unmutated run, in a process forked after the modules were imported. A function called while
+# a module is imported (planner's method table builds closures with _point_to_point("cubic"))
+# is attributed to whichever test imported first, and its mutant never reaches the closure the
+# tests call. So every survivor is run once more in a fresh process, MUTANT_UNDER_TEST set
+# before the import, with all the tests that use its file; only what survives that counts.
+RECHECK_WHY = "killed when rerun in a fresh process (mutmut's forked run could not reach it)"
+
+
+def summarise(work, target):
+    """Count mutant outcomes per source file from mutmut's results and the recheck."""
+    counts = defaultdict(Counter)
+    survivors = []
+    rechecked_path = work / "recheck.json"
+    rechecked = json.loads(rechecked_path.read_text()) if rechecked_path.exists() else {}
+    for name, status in mutmut_statuses(work).items():
+        if status == "survived" and rechecked.get(name) == "killed":
+            status = "killed"
         counts[_file_of(name)][status] += 1
         if status == "survived":
             survivors.append(name)
@@ -103,13 +157,31 @@ def summarise(work, target):
         report.append(f"  score (killed / checked): {killed}/{n} = {100.0 * killed / n:.1f}%")
     text = "\n".join(report)
     (work / "summary.txt").write_text(text + "\n")
-    diffs = []
-    for name in survivors:
-        shown = subprocess.run([str(MUTMUT), "show", name], cwd=work, capture_output=True, text=True)
-        diffs.append(f"===== {name}\n{shown.stdout}")
+    diffs = [f"===== {name}\n{diff}" for name, diff in mutant_diffs(work, survivors)]
     (work / "survivors.txt").write_text("\n".join(diffs))
     (work / "survivors.json").write_text(json.dumps(survivors, indent=1))
     return text
+
+
+def mutant_diffs(work, names):
+    """(name, unified diff) of each mutant, from mutmut's own code (one process, not one each)."""
+    old = os.getcwd()
+    os.chdir(work)     # mutmut reads its configuration from the working directory
+    try:
+        import mutmut.configuration
+
+        mutmut.configuration.reset_config()
+        import mutmut.__main__ as mm
+
+        out = []
+        for name in names:
+            try:
+                out.append((name, mm.get_diff_for_mutant(name, path=mm.find_mutant(name).path)))
+            except Exception as e:   # noqa: BLE001 - a diff we cannot show is reported, not fatal
+                out.append((name, f"(no diff: {e})"))
+        return out
+    finally:
+        os.chdir(old)
 
 
 def _file_of(mutant_name):
@@ -133,6 +205,7 @@ def run_in(work, target, max_children):
     with open(work / "mutmut.log", "w") as log:
         code = subprocess.run(cmd, cwd=work, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
     print(f"[mutate] {target}: mutmut exit {code} after {time.monotonic() - start:.0f} s", flush=True)
+    recheck(work, target, max_children)
     print(summarise(work, target), flush=True)
     return code
 
@@ -145,6 +218,8 @@ def main(argv=None):
     parser.add_argument("--max-children", type=int, default=2, help="parallel mutant runs (2 cores here)")
     parser.add_argument("--summary", action="store_true",
                         help="only summarise the last (possibly interrupted) run, do not mutate")
+    parser.add_argument("--recheck-only", action="store_true",
+                        help="only rerun the last run's survivors in fresh processes, then summarise")
     args = parser.parse_args(argv)
     if not MUTMUT.exists():
         sys.exit(f"{MUTMUT} is missing: ./arm mutate creates it")
@@ -153,6 +228,12 @@ def main(argv=None):
         for t in targets:
             work = ROOT / "build" / "mutate" / (f"{t}-{args.file}" if args.file else t)
             print(summarise(work, t) if (work / "mutants").is_dir() else f"{t}: no run in {work}")
+        return 0
+    if args.recheck_only:
+        for t in targets:
+            work = ROOT / "build" / "mutate" / (f"{t}-{args.file}" if args.file else t)
+            recheck(work, t, args.max_children)
+            print(summarise(work, t), flush=True)
         return 0
     codes = [run(t, args.file, args.max_children) for t in targets]
     return max(codes)
