@@ -176,3 +176,60 @@ def test_fastest_lspb_via_end_segments_stay_within_the_velocity_limit():
         t = np.linspace(0, via.duration, 20001)
         assert np.all(np.abs(via.evaluate(t)[1]) <= vmax * (1 + 1e-9))
         np.testing.assert_allclose(via.evaluate([via.duration])[0], [[2.0]], atol=1e-12)
+
+
+def _textbook_lspb_via(th, td, acc):
+    """Craig eq. 7.24–7.32 for one joint with its own |θ̈_k| at every via point k (acc (m,))."""
+    m = len(th)
+    a, t, v = np.zeros(m), np.zeros(m), np.zeros(m - 1)
+    a[0] = np.sign(th[1] - th[0]) * acc[0]
+    t[0] = td[0] - np.sqrt(td[0]**2 - 2 * (th[1] - th[0]) / a[0])
+    v[0] = (th[1] - th[0]) / (td[0] - 0.5 * t[0])
+    a[-1] = np.sign(th[-2] - th[-1]) * acc[-1]
+    t[-1] = td[-1] - np.sqrt(td[-1]**2 + 2 * (th[-1] - th[-2]) / a[-1])
+    v[-1] = (th[-1] - th[-2]) / (td[-1] - 0.5 * t[-1])
+    for j in range(1, m - 2):
+        v[j] = (th[j + 1] - th[j]) / td[j]
+    for k in range(1, m - 1):
+        a[k] = np.sign(v[k] - v[k - 1]) * acc[k]
+        t[k] = (v[k] - v[k - 1]) / a[k]
+    # linear times: an end blend counts whole, an interior one half (eq. 7.26, 7.29, 7.32)
+    share = np.full(m, 0.5)
+    share[[0, -1]] = 1.0
+    lin = td - share[:-1] * t[:-1] - share[1:] * t[1:]
+    return a, t, v, lin
+
+
+def test_lspb_via_with_its_own_acceleration_at_every_via_point_and_joint():
+    """A different |θ̈_k| per via point and per joint (a mutation run found them all equal in
+    the tests, so acc[0] for acc[1] passed), against the textbook formulas written out above."""
+    th = np.array([[10.0, -5.0], [35.0, 20.0], [25.0, 30.0], [40.0, 12.0], [10.0, 0.0]])
+    td = np.array([2.0, 1.0, 1.5, 3.0])
+    acc = np.array([[50.0, 40.0], [80.0, 120.0], [60.0, 90.0], [70.0, 45.0], [55.0, 65.0]])
+    via = LSPBVia(th, td, acc)
+    for j in range(2):
+        a, t, v, lin = _textbook_lspb_via(th[:, j], td, acc[:, j])
+        np.testing.assert_allclose(via.accelerations[:, j], a, rtol=1e-12, err_msg=f"joint {j}")
+        np.testing.assert_allclose(via.blend_times[:, j], t, rtol=1e-12, err_msg=f"joint {j}")
+        np.testing.assert_allclose(via.velocities[:, j], v, rtol=1e-12, err_msg=f"joint {j}")
+        np.testing.assert_allclose(via.linear_times[:, j], lin, rtol=1e-12, atol=1e-12, err_msg=f"joint {j}")
+    np.testing.assert_allclose(via.via_times, [0.0, 2.0, 3.0, 4.5, 7.5], rtol=0, atol=1e-15)
+    p, v, _ = via.evaluate([0.0, via.duration])
+    np.testing.assert_allclose(p, th[[0, -1]], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(v, 0.0, rtol=0, atol=1e-12)
+    # in the first blend joint 2 accelerates at its own |θ̈_1| = 40 from rest
+    t = np.linspace(0.0, via.blend_times[0, 1], 7)
+    np.testing.assert_allclose(via.evaluate(t)[0][:, 1], -5.0 + 0.5 * 40.0 * t**2, rtol=0, atol=1e-12)
+
+
+def test_fastest_lspb_via_between_two_points_is_the_fastest_lspb():
+    thetas = np.array([[0.0, 1.0], [2.0, -1.0]])
+    via = fastest_lspb_via(thetas, [1.0, 3.0], [2.0, 4.0], names=("a", "b"))
+    single = fastest_lspb(thetas[0], thetas[1], [1.0, 3.0], [2.0, 4.0])
+    assert via.duration == single.duration == pytest.approx(2.0 / 1.0 + 1.0 / 2.0, rel=1e-15)
+    assert via.names == ("a", "b")
+    t = np.linspace(0.0, via.duration, 41)
+    # positions and velocities (the acceleration jumps at the blend ends, where the two
+    # evaluate() may take either side)
+    for x, y in zip(via.evaluate(t)[:2], single.evaluate(t)[:2], strict=True):
+        np.testing.assert_allclose(x, y, rtol=0, atol=1e-12)
