@@ -3,9 +3,9 @@
 Each target is mutated in its own scratch copy of the tree, build/mutate/<target>/, so the
 worktree is never touched and the mutmut configuration (a [mutmut] section in setup.cfg, which
 mutmut reads from its working directory) does not have to live in the project's own files.
-Every target gets a fast test selection: the pure tests of that package and its doctests, no
-ROS node tests. mutmut then runs, per mutant, only the tests that called the mutated function
-(it records that in a first, unmutated run) and stops at the first failure.
+Every target gets a fast test selection: the pure test files of that package (no doctests, see
+write_scratch; no ROS node tests). mutmut then runs, per mutant, only the tests that called the
+mutated function (it records that in a first, unmutated run) and stops at the first failure.
 
     ./arm mutate                          every target, one after the other
     ./arm mutate arm_dynamics             one target
@@ -60,8 +60,10 @@ def write_scratch(target, only_file):
     for name in PACKAGES + ["test", "config"]:
         shutil.copytree(ROOT / name, work / name, ignore=ignore)
     shutil.copy(ROOT / "pyproject.toml", work / "pyproject.toml")
-    selection = [f"test/{t}.py" for t in tests] + doctests
-    selection += [f"--ignore={p}/nodes" for p in PACKAGES] + ["--ignore=arm_control/bringup.py"]
+    # No doctests: mutmut copies each function once per mutant, docstring and all, so the
+    # mutated files hold hundreds of copies of every doctest (all testing the trampoline).
+    del doctests
+    selection = [f"test/{t}.py" for t in tests]
     other = [p for p in PACKAGES + ["config"] if not source.startswith(p)]
     if source.startswith("arm_control/"):
         # arm_control is copied whole except the mutated part (mutmut copies that itself).
@@ -107,7 +109,7 @@ def recheck(work, target, max_children):
                if stem in (ROOT / "test" / f"{t}.py").read_text()] or [f"test/{t}.py" for t in tests]
         env = dict(os.environ, MUTANT_UNDER_TEST=name, PYTHONDONTWRITEBYTECODE="1", OMP_NUM_THREADS="1")
         cmd = [str(VENV_PYTHON), "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "--rootdir=.",
-               "--doctest-modules", path, *own]
+               "-o", "addopts=", *own]
         try:
             code = subprocess.run(cmd, cwd=work / "mutants", env=env, capture_output=True,
                                   timeout=600).returncode
@@ -152,15 +154,53 @@ def summarise(work, target):
         total += c
         report.append(f"  {path}: " + ", ".join(f"{k} {v}" for k, v in sorted(c.items())))
     report.append("  total: " + ", ".join(f"{k} {v}" for k, v in sorted(total.items())))
-    killed, n = total["killed"], sum(total.values()) - total["not checked"]
+    # a timeout or a crash of the mutant counts as killed; "no tests" as not killed
+    killed = total["killed"] + total["timeout"] + total["segfault"]
+    n = sum(total.values()) - total["not checked"]
     if n:
         report.append(f"  score (killed / checked): {killed}/{n} = {100.0 * killed / n:.1f}%")
+    shown = mutant_diffs(work, survivors)
+    classes = Counter(classify(diff) for _, diff in shown)
+    report.append("  survivors by class (from the diff; see SURVIVOR_CLASSES):")
+    for key, why in SURVIVOR_CLASSES:
+        report.append(f"    {key}: {classes[key]}  ({why})")
+    likely_equivalent = classes["dtype"] + classes["strict"]
+    if n:
+        report.append(f"  score without the likely-equivalent classes: {killed}/{n - likely_equivalent} = "
+                      f"{100.0 * killed / max(1, n - likely_equivalent):.1f}%")
     text = "\n".join(report)
     (work / "summary.txt").write_text(text + "\n")
-    diffs = [f"===== {name}\n{diff}" for name, diff in mutant_diffs(work, survivors)]
+    diffs = [f"===== {name} [{classify(diff)}]\n{diff}" for name, diff in shown]
     (work / "survivors.txt").write_text("\n".join(diffs))
     (work / "survivors.json").write_text(json.dumps(survivors, indent=1))
     return text
+
+
+# Survivors sorted by what the change touches, from the diff alone (a first sort for the
+# report, not a proof: each class says why such a mutant usually cannot be seen).
+SURVIVOR_CLASSES = [
+    ("dtype", "dtype=float dropped: equivalent for the float input the callers pass"),
+    ("strict", "zip(strict=) changed: equivalent, the lengths are equal by construction"),
+    ("message", "error message text changed: the tests match the message only in part"),
+    ("names", "joint names dropped from a call: they only appear in error messages"),
+    ("other", "arithmetic, comparison, constant or argument: a hole unless shown equivalent"),
+]
+
+
+def classify(diff):
+    removed = [line[1:] for line in diff.splitlines() if line.startswith("-") and not line.startswith("---")]
+    added = [line[1:] for line in diff.splitlines() if line.startswith("+") and not line.startswith("+++")]
+    old, new = " ".join(removed), " ".join(added)
+    if "dtype=" in old and ("dtype=None" in new or "dtype=" not in new):
+        return "dtype"
+    if "strict=" in old:
+        return "strict"
+    if "XX" in new or (new.lower() == old.lower() and new != old) or (
+            ("raise " in old or "Error(" in old) and "(None)" in new):
+        return "message"
+    if "names" in old and ("names" not in new or "None" in new):
+        return "names"
+    return "other"
 
 
 def mutant_diffs(work, names):
