@@ -181,6 +181,9 @@ def test_time_constants_in_closed_form():
     assert mechanical == pytest.approx(inertia * 1.2 / (1.2 * damping + 900 * 0.07 * 0.04), rel=1e-14)
     free = VoltageDrivenJoint(DCMotor(0.0, 1.0, 0.0, 0.1), gear_ratio=2.0, load_inertia=0.1)
     assert free.time_constants() == (0.0, np.inf)        # no braking at all: no mechanical constant
+    weak = VoltageDrivenJoint(MOTOR, gear_ratio=1.0, load_inertia=0.2, load_damping=0.1)   # braking < 1
+    braking = 1.2 * (0.1 + 1e-6) + 0.07 * 0.04
+    assert weak.time_constants()[1] == pytest.approx((0.2 + 1e-5) * 1.2 / braking, rel=1e-14)
     # with neither time constant finite and > 0 a step still runs (one RK4 step) and is exact:
     # no torque without current (v = 0), so θ̇ stays put
     np.testing.assert_allclose(free.step([0.0, 1.0, 0.0], 0.0, 0.0, 0.1), [0.1, 1.0, 0.0],
@@ -225,6 +228,9 @@ def test_small_gear_ratios_and_zero_load_inertia_are_valid():
     joint.step(np.zeros(3), 1.0, 0.0, dt, max_substeps=10)
     with pytest.raises(ValueError, match=r"needs 10 substeps"):
         joint.step(np.zeros(3), 1.0, 0.0, dt, max_substeps=9)
+    with pytest.raises(ValueError, match=r"needs 100001 substeps"):    # the default cap is 100000
+        joint.step(np.zeros(3), 1.0, 0.0, 100001 * 0.25 * electrical * (1 - 1e-9))
+    assert type(friction_torque(2.0, 0.5, 1.5)) is float             # a scalar in, a float out
 
 
 def planar_3r():
