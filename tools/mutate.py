@@ -92,14 +92,19 @@ def mutmut_statuses(work):
     return statuses
 
 
-def recheck(work, target, max_children):
-    """Run every survivor again in a fresh process with its file's tests (see RECHECK_WHY)."""
+def recheck(work, target, max_children, match="", sample=0):
+    """Run survivors again in a fresh process with their file's tests (see RECHECK_WHY):
+    all of them, or those whose name contains `match`, or a seeded sample of `sample`."""
+    import random
     from concurrent.futures import ThreadPoolExecutor
 
     source, tests, _ = TARGETS[target]
     done_path = work / "recheck.json"
     done = json.loads(done_path.read_text()) if done_path.exists() else {}
-    todo = [n for n, s in mutmut_statuses(work).items() if s == "survived" and n not in done]
+    todo = [n for n, s in mutmut_statuses(work).items()
+            if s == "survived" and n not in done and match in n]
+    if sample and sample < len(todo):
+        todo = sorted(random.Random(14).sample(todo, sample))
     print(f"[mutate] {target}: rechecking {len(todo)} survivors in fresh processes", flush=True)
 
     def one(name):
@@ -260,6 +265,8 @@ def main(argv=None):
                         help="only summarise the last (possibly interrupted) run, do not mutate")
     parser.add_argument("--recheck-only", action="store_true",
                         help="only rerun the last run's survivors in fresh processes, then summarise")
+    parser.add_argument("--match", default="", help="recheck only survivors whose name contains this")
+    parser.add_argument("--sample", type=int, default=0, help="recheck only a seeded sample of this many")
     args = parser.parse_args(argv)
     if not MUTMUT.exists():
         sys.exit(f"{MUTMUT} is missing: ./arm mutate creates it")
@@ -272,7 +279,7 @@ def main(argv=None):
     if args.recheck_only:
         for t in targets:
             work = ROOT / "build" / "mutate" / (f"{t}-{args.file}" if args.file else t)
-            recheck(work, t, args.max_children)
+            recheck(work, t, args.max_children, args.match, args.sample)
             print(summarise(work, t), flush=True)
         return 0
     codes = [run(t, args.file, args.max_children) for t in targets]
