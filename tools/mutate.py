@@ -175,6 +175,15 @@ def summarise(work, target):
                       f"{100.0 * killed / max(1, n - likely_equivalent):.1f}%")
     text = "\n".join(report)
     (work / "summary.txt").write_text(text + "\n")
+    rows = ["| mutant | class | line before → after |", "|---|---|---|"]
+    for name, diff in shown:
+        lines = diff.splitlines()
+        before = [ln[1:].strip() for ln in lines if ln.startswith("-") and not ln.startswith("---")]
+        after = [ln[1:].strip() for ln in lines if ln.startswith("+") and not ln.startswith("+++")]
+        change = f"`{' '.join(before)[:100]}` → `{' '.join(after)[:100]}`".replace("|", "\\|")
+        rows.append(f"| {name.split('__mutmut_')[0].split('.')[-1]}#{name.split('__mutmut_')[-1]} "
+                    f"({_file_of(name)}) | {classify(diff)} | {change} |")
+    (work / "survivors.md").write_text("\n".join(rows) + "\n")
     diffs = [f"===== {name} [{classify(diff)}]\n{diff}" for name, diff in shown]
     (work / "survivors.txt").write_text("\n".join(diffs))
     (work / "survivors.json").write_text(json.dumps(survivors, indent=1))
