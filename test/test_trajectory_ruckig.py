@@ -77,6 +77,9 @@ def test_waypoints_are_passed_and_duration_is_shared():
         plan_ruckig_waypoints(np.zeros(3), waypoints, limits, duration=0.5 * fastest.duration)
     assert error.value.code == "JOINT_LIMIT_VIOLATED"
     assert error.value.details["joint"] in limits.names
+    # the details carry the numbers a caller acts on: what was asked and the least feasible
+    assert error.value.details["value"] == pytest.approx(0.5 * fastest.duration, rel=1e-15)
+    assert error.value.details["minimum"] == pytest.approx(fastest.duration, rel=1e-9)
 
 
 def test_replan_from_keeps_the_state_continuous():
@@ -90,6 +93,8 @@ def test_replan_from_keeps_the_state_continuous():
     after = np.array(second.evaluate([0.0]))[:, 0]
     np.testing.assert_allclose(after, before, atol=1e-12)            # p, v, a all continuous
     np.testing.assert_allclose(second.evaluate([second.duration])[0][0], new_target, atol=1e-9)
+    slower = replan_from(first, switch, new_target, limits, minimum_duration=2.0 * second.duration)
+    assert slower.duration == pytest.approx(2.0 * second.duration, rel=1e-9)
 
 
 def test_online_generator_reaches_target_within_limits():
@@ -109,6 +114,18 @@ def test_online_generator_reaches_target_within_limits():
     A = np.array([s.acceleration for s in states])
     assert np.all(np.abs(V) <= limits.velocity * (1 + 1e-9))
     assert np.all(np.abs(A) <= limits.acceleration * (1 + 1e-9))
+    # the reported velocity and acceleration are those of the positions (and reach the limits)
+    P = np.array([s.position for s in states])
+    np.testing.assert_allclose(np.diff(P, axis=0) / 0.001, 0.5 * (V[1:] + V[:-1]), rtol=0, atol=2e-3)
+    np.testing.assert_allclose(np.diff(V, axis=0) / 0.001, 0.5 * (A[1:] + A[:-1]), rtol=0, atol=2e-2)
+    assert np.abs(V[:, 0]).max() > 0.99 and np.abs(A[:, 0]).max() > 1.99
+    # a JointState target is the same as its positions
+    again = OnlineRuckig(limits, 0.001)
+    _, first = again.step(JointState([0.0, 0.0]), JointState([1.0, -0.5]))
+    np.testing.assert_allclose(first.position, states[0].position, rtol=0, atol=1e-15)
+    with pytest.raises(ValueError) as error:
+        OnlineRuckig(limits, 0.0)
+    assert str(error.value) == "delta_time must be > 0 s, got 0.0"
 
 
 def test_validate_names_field_and_joint():
