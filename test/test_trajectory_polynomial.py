@@ -202,3 +202,15 @@ def test_cubic_trajectory_passes_both_end_velocities_on():
     p, v, _ = traj.evaluate([0.0, 2.0])
     np.testing.assert_allclose(p, [[1.0, -2.0], [3.0, 0.5]], rtol=0, atol=1e-14)
     np.testing.assert_allclose(v, [[0.5, -1.0], [-0.25, 2.0]], rtol=0, atol=1e-14)
+
+
+def test_heuristic_stops_next_to_a_flat_segment_and_honours_an_offset_clock():
+    """Mutation survivors: a zero slope next to a rising one (the rule says θ̇ = 0 there, the
+    mutant averaged), via times that do not start at 0, and the end velocity of the heuristic."""
+    thetas, times = [0.0, 1.0, 1.0, 2.0], [5.0, 6.0, 7.0, 8.0]        # slopes 1, 0, 1
+    np.testing.assert_allclose(via_velocities_heuristic(thetas, times)[:, 0], [0.0, 0.0, 0.0, 0.0],
+                               rtol=0, atol=0)
+    spline = cubic_via_heuristic(thetas, times, thetadot_start=0.5, thetadot_end=-0.25)
+    p, v, _ = spline.evaluate([0.0, 1.0, 3.0])           # the spline's clock starts at the first via
+    np.testing.assert_allclose(p[:, 0], [0.0, 1.0, 2.0], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(v[[0, -1], 0], [0.5, -0.25], rtol=0, atol=1e-14)
