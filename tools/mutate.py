@@ -17,6 +17,7 @@ build/mutate/<target>/summary.txt, with the diff of every surviving mutant in su
 import argparse
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -205,9 +206,14 @@ def classify(diff):
     removed = [line[1:] for line in diff.splitlines() if line.startswith("-") and not line.startswith("---")]
     added = [line[1:] for line in diff.splitlines() if line.startswith("+") and not line.startswith("+++")]
     old, new = " ".join(removed), " ".join(added)
-    if "dtype=" in old and ("dtype=None" in new or "dtype=" not in new):
+
+    def without(pattern, text):
+        return re.sub(pattern, "", text).replace(" ", "").replace(",)", ")")
+
+    # only the keyword itself changed (dropped, or set to None/False): the rest is identical
+    if "dtype=" in old and without(r",?\s*dtype=\w+", old) == without(r",?\s*dtype=\w+", new):
         return "dtype"
-    if "strict=" in old:
+    if "strict=" in old and without(r",?\s*strict=\w+", old) == without(r",?\s*strict=\w+", new):
         return "strict"
     if "XX" in new or (new.lower() == old.lower() and new != old) or (
             ("raise " in old or "Error(" in old) and "(None)" in new):
