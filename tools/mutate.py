@@ -111,8 +111,10 @@ def recheck(work, target, max_children, match="", sample=0):
     def one(name):
         path = _file_of(name)
         stem = Path(path).stem
+        # the test files named after the module or naming it as a word (planner, not ruckig_planner)
         own = [f"test/{t}.py" for t in tests
-               if stem in (ROOT / "test" / f"{t}.py").read_text()] or [f"test/{t}.py" for t in tests]
+               if stem in t or re.search(rf"\b{stem}\b", (ROOT / "test" / f"{t}.py").read_text())]
+        own = own or [f"test/{t}.py" for t in tests]
         env = dict(os.environ, MUTANT_UNDER_TEST=name, PYTHONDONTWRITEBYTECODE="1", OMP_NUM_THREADS="1")
         cmd = [str(VENV_PYTHON), "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "--rootdir=.",
                "-o", "addopts=", *own]
