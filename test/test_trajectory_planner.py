@@ -211,3 +211,21 @@ def test_moving_start_returns_to_a_goal_equal_to_the_start():
         assert s.duration > 0.0 and np.max(np.abs(s.positions[:, 0])) > 0.01   # it overshoots and comes back
     # the cubic's fastest here is its acceleration limit at t = 0: |θ̈(0)| = 4|θ̇0|/T = 2 → T = 1 s
     assert plan("cubic", moving, [[0.0, 0.0]], limits).duration == pytest.approx(1.0, rel=1e-6)
+
+
+def test_quintic_from_an_accelerating_start_stops_at_every_waypoint():
+    """The start's acceleration belongs to the first segment only; every later segment leaves
+    its waypoint at rest (a mutation run found both unchecked: all starts had θ̈ = 0)."""
+    limits, start, waypoints = _problem(31, m=3)
+    moving = JointState(start, 0.1 * limits.velocity, 0.1 * limits.acceleration)
+    s = plan("quintic", moving, waypoints, limits, sample_period=0.001)
+    np.testing.assert_allclose(s.velocities[0], moving.velocity, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(s.accelerations[0], moving.acceleration, rtol=0, atol=1e-9)
+    # at each waypoint, at rest: the nearest sample is within half a period (1 ms) of it, so
+    # its acceleration is within jerk_max · 0.5 ms ≤ 0.05 of 0 (the start's θ̈ is ≥ 0.3 here)
+    assert np.all(0.1 * limits.acceleration >= 0.3)
+    for k, w in enumerate(waypoints):
+        i = int(np.argmin(np.abs(s.positions - w).max(axis=1)))
+        np.testing.assert_allclose(s.positions[i], w, rtol=0, atol=1e-6, err_msg=f"waypoint {k}")
+        np.testing.assert_allclose(s.velocities[i], 0.0, rtol=0, atol=1e-4, err_msg=f"waypoint {k}")
+        np.testing.assert_allclose(s.accelerations[i], 0.0, rtol=0, atol=0.05, err_msg=f"waypoint {k}")
