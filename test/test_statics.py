@@ -69,8 +69,13 @@ def test_base_reaction_is_the_tool_wrench_moved_to_the_base(robot):
         assert np.allclose(forces.n[0], n0, rtol=0, atol=1e-12)
         # and every ^i f_i is the same force seen in {i}
         frames = robot.link_frames(q)
+        assert forces.f.shape == forces.n.shape == (robot.n + 1, 3)
         for i in range(1, robot.n + 1):
             assert np.allclose(frames[i][:3, :3] @ forces.f[i], f0, rtol=0, atol=1e-12)
+            # and ^i n_i is the same wrench's moment about the origin of {i} (mutation survivor:
+            # the moments of the links in between were unchecked)
+            R, p = frames[i][:3, :3], frames[i][:3, 3]
+            assert np.allclose(R @ forces.n[i], n0 - np.cross(p, f0), rtol=0, atol=1e-12)
 
 
 def test_craig_example_5_7_two_link_arm():
