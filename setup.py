@@ -13,7 +13,12 @@ NODES = {
     "trajectory_server": "arm_control.nodes.trajectory_server:main",
     "ik_server": "arm_kinematics.nodes.ik_server:main",
     "dynamics_server": "arm_dynamics.nodes.dynamics_server:main",
+    "robot_markers": "arm_kinematics.nodes.robot_markers:main",
     "arm_bringup": "arm_control.bringup:main",
+    "arm-suite": "arm_control.nodes.cli.main:main",
+    "bag_recorder": "arm_control.nodes.bag_recorder:main",
+    "bag_player": "arm_control.nodes.bag_player:main",
+    "arm-bag": "arm_control.bag.cli:main",
 }
 
 setup(
@@ -25,6 +30,7 @@ setup(
         ("share/" + PACKAGE, ["package.xml"]),
         ("share/" + PACKAGE + "/config/robots", glob.glob("config/robots/*")),
         ("share/" + PACKAGE + "/config/params", glob.glob("config/params/*")),
+        ("share/" + PACKAGE + "/config/joint_limits", glob.glob("config/joint_limits/*")),
         ("share/" + PACKAGE + "/launch", glob.glob("launch/*.py")),
     ],
     install_requires=["setuptools"],

@@ -3,6 +3,8 @@
 The stand-in for `ros2 launch` on machines without launch_ros. Every node gets the same
 ``--ros-args`` (robot, parameter file), SIGINT/SIGTERM are forwarded to all of them, and if one
 node dies the others are stopped and bringup exits with that node's code. Pure: no rclpy here.
+The robot is loaded once before any node starts: a robot that cannot load stops bringup with
+the loader's message (file, key, what to change) instead of five failing nodes.
 
     arm_bringup                              # every node installed, on the PUMA 560
     arm_bringup --nodes sim_driver,fk_publisher --robot config/robots/panda.yaml
@@ -18,10 +20,11 @@ import time
 from importlib.metadata import entry_points
 
 # Start order: the driver first, so the others find /joint_states.
-START_ORDER = ("sim_driver", "fk_publisher", "ik_server", "dynamics_server", "trajectory_server",
-               "arm_controller", "bag_recorder")
-# Not started by default: the player replays a bag and would fight the driver.
-NOT_BY_DEFAULT = ("arm_bringup", "bag_player")
+START_ORDER = ("sim_driver", "fk_publisher", "robot_markers", "ik_server", "dynamics_server",
+               "trajectory_server", "arm_controller", "bag_recorder")
+# Not started by default: the player replays a bag and would fight the driver; the recorder
+# runs when asked (--record DIR); arm-suite and arm-bag are command-line tools, not nodes.
+NOT_BY_DEFAULT = ("arm_bringup", "bag_player", "bag_recorder", "arm-suite", "arm-bag")
 STOP_GRACE = 10.0   # s between SIGINT and SIGKILL
 
 
@@ -52,10 +55,21 @@ def find_executable(name):
     return shutil.which(name)
 
 
+def describe_exit(code):
+    """' (killed by SIGKILL)' for a negative Popen code, '' otherwise."""
+    if code is not None and code < 0:
+        try:
+            return f" (killed by {signal.Signals(-code).name})"
+        except ValueError:
+            return f" (killed by signal {-code})"
+    return ""
+
+
 class Bringup:
-    def __init__(self, nodes, ros_args, log=print):
+    def __init__(self, nodes, ros_args, log=print, node_args=None):
         self.nodes = nodes
         self.ros_args = ros_args
+        self.node_args = node_args or {}     # name -> extra --ros-args of that node only
         self.log = log
         self.processes = {}
         self.stopping = False
@@ -65,12 +79,13 @@ class Bringup:
             exe = find_executable(name)
             if exe is None:
                 raise FileNotFoundError(f"node executable {name!r} not found (is arm_suite installed?)")
-            cmd = [exe] + (["--ros-args"] + self.ros_args if self.ros_args else [])
+            ros_args = self.ros_args + self.node_args.get(name, [])
+            cmd = [exe] + (["--ros-args"] + ros_args if ros_args else [])
             self.processes[name] = subprocess.Popen(cmd)
             self.log(f"[arm_bringup] started {name} (pid {self.processes[name].pid})")
 
     def request_stop(self, signum=None, frame=None):
-        self.stopping = True
+        self.stopping = signal.Signals(signum).name if signum else "a stop request"
 
     def watch(self, duration=None):
         """Block until a stop request, the duration, or a node's death; return the exit code."""
@@ -79,12 +94,16 @@ class Bringup:
             for name, p in self.processes.items():
                 code = p.poll()
                 if code is not None:
-                    self.log(f"[arm_bringup] {name} exited with code {code}; stopping the others")
+                    self.log(f"[arm_bringup] {name} exited with code {code}{describe_exit(code)}; "
+                             "stopping the others")
                     self.stop()
-                    return code if code != 0 else 1
+                    return code if code > 0 else 1
             if deadline is not None and time.monotonic() >= deadline:
+                self.log(f"[arm_bringup] --duration {duration:g} s elapsed; stopping the nodes")
                 break
             time.sleep(0.05)
+        if self.stopping:
+            self.log(f"[arm_bringup] received {self.stopping}; stopping the nodes")
         return self.stop()
 
     def stop(self):
@@ -102,9 +121,64 @@ class Bringup:
                 p.kill()
                 code = p.wait()
             if code not in (0, -signal.SIGINT, 130):
-                self.log(f"[arm_bringup] {name} stopped with code {code}")
+                self.log(f"[arm_bringup] {name} stopped with code {code}{describe_exit(code)}")
                 worst = worst or (code if code > 0 else 1)
+        if self.processes:
+            outcome = " cleanly" if worst == 0 else f"; exit code {worst}"
+            self.log(f"[arm_bringup] all nodes stopped{outcome}")
         return worst
+
+
+ROBOT_PARAMETERS = ("robot", "robot_description", "robot_description_topic", "base_link", "tip_link",
+                    "xacro_arguments", "joint_limits", "strict")
+
+
+def robot_parameters(ros_args):
+    """The robot parameters among `--params-file FILE` (its /** or first node section) and
+    `-p name:=value` arguments, later ones winning, as the nodes will see them."""
+    import yaml
+    found = {}
+    for i, arg in enumerate(ros_args[:-1]):
+        value = ros_args[i + 1]
+        if arg == "--params-file":
+            try:
+                with open(value, encoding="utf-8") as f:
+                    tree = yaml.safe_load(f) or {}
+            except (OSError, yaml.YAMLError) as e:
+                raise ValueError(f"--params-file {value}: cannot be read: {e}") from None
+            sections = [tree.get("/**")] + list(tree.values()) if isinstance(tree, dict) else []
+            for section in sections:
+                if isinstance(section, dict) and isinstance(section.get("ros__parameters"), dict):
+                    params = section["ros__parameters"]
+                    found.update({k: params[k] for k in ROBOT_PARAMETERS if k in params})
+                    break
+        elif arg == "-p" and ":=" in value:
+            name, _, text = value.partition(":=")
+            if name in ROBOT_PARAMETERS:
+                found[name] = yaml.safe_load(text) if name == "strict" else text
+    return found
+
+
+def validate_robot(ros_args, log=print):
+    """Load the robot the nodes will load; False (after saying what to change) if it cannot."""
+    from arm_kinematics.robot_files import DEFAULT_ROBOT, check_robot_file
+    try:
+        params = robot_parameters(ros_args)
+    except ValueError as e:
+        log(f"[arm_bringup] {e}; nothing started")
+        return False
+    if params.get("robot_description") or params.get("robot_description_topic"):
+        return True      # the nodes read the URDF themselves (a string, or a topic not up yet)
+    findings = check_robot_file(params.get("robot", DEFAULT_ROBOT), bool(params.get("strict", False)),
+                                params.get("base_link", ""), params.get("tip_link", ""),
+                                params.get("xacro_arguments", ""), params.get("joint_limits", ""))
+    for finding in findings:
+        log(f"[arm_bringup] robot {finding}")
+    if any(f.severity == "error" for f in findings):
+        log("[arm_bringup] the robot cannot be loaded; fix the file or the --robot / -p robot:=... "
+            "argument named above. Nothing started.")
+        return False
+    return True
 
 
 def parse_args(argv):
@@ -113,6 +187,8 @@ def parse_args(argv):
     parser.add_argument("--robot", help="robot file passed to every node as the `robot` parameter")
     parser.add_argument("--params-file", help="ROS parameter YAML passed to every node")
     parser.add_argument("--duration", type=float, help="stop after this many seconds")
+    parser.add_argument("--record", metavar="DIR", help="also start bag_recorder, recording every "
+                        "topic into the new bag directory DIR")
     parser.add_argument("ros_args", nargs="*", help="further --ros-args for every node (after --)")
     args, unknown = parser.parse_known_args(argv)
     if "--ros-args" in unknown:   # `arm_bringup --ros-args ...` as a ros2 run user would type
@@ -132,7 +208,13 @@ def main(argv=None):
         ros_args = ["-p", f"robot:={os.path.abspath(args.robot)}"] + ros_args
     if args.params_file:
         ros_args = ["--params-file", os.path.abspath(args.params_file)] + ros_args
-    bringup = Bringup(nodes, ros_args)
+    if not validate_robot(ros_args, log=lambda text: print(text, file=sys.stderr)):
+        return 2
+    node_args = {}
+    if args.record:
+        nodes = [n for n in nodes if n != "bag_recorder"] + ["bag_recorder"]
+        node_args["bag_recorder"] = ["-p", f"output:={os.path.abspath(args.record)}"]
+    bringup = Bringup(nodes, ros_args, node_args=node_args)
     signal.signal(signal.SIGINT, bringup.request_stop)
     signal.signal(signal.SIGTERM, bringup.request_stop)
     try:
