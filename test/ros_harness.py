@@ -63,10 +63,13 @@ class NodeProcess:
 
         Clean: exit 0 within `grace` s of SIGINT; or, for a process that had already ended,
         exit 0, or any code the test waited for (``proc.popen.wait()``: the test judged it).
+        A plain ``python`` script a test runs is not a node of the suite: for it only a hang
+        counts (Python's default SIGINT handling exits 1 with a KeyboardInterrupt traceback).
         """
+        script = self.name.startswith("python")
         if self.popen.poll() is not None:
             code = self.popen.returncode
-            if code == 0 or self.popen.exit_awaited:
+            if code == 0 or self.popen.exit_awaited or script:
                 return code, None
             return code, f"exited with code {code} during the test, unnoticed by it"
         self.popen.send_signal(signal.SIGINT)
@@ -76,7 +79,7 @@ class NodeProcess:
             os.killpg(self.popen.pid, signal.SIGKILL)
             self.popen.wait()
             return self.popen.returncode, f"did not exit within {grace:g} s of SIGINT (killed)"
-        return code, None if code == 0 else f"exited with code {code} after SIGINT"
+        return code, None if code == 0 or script else f"exited with code {code} after SIGINT"
 
 
 class RosGraph:
