@@ -13,6 +13,7 @@ NODES = {
     "trajectory_server": "arm_control.nodes.trajectory_server:main",
     "ik_server": "arm_kinematics.nodes.ik_server:main",
     "dynamics_server": "arm_dynamics.nodes.dynamics_server:main",
+    "arm_controller": "arm_control.nodes.arm_controller:main",
     "robot_markers": "arm_kinematics.nodes.robot_markers:main",
     "arm_bringup": "arm_control.bringup:main",
     "arm-suite": "arm_control.nodes.cli.main:main",
@@ -28,6 +29,7 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
+        ("share/" + PACKAGE + "/config", glob.glob("config/*.yaml")),
         ("share/" + PACKAGE + "/config/robots", glob.glob("config/robots/*")),
         ("share/" + PACKAGE + "/config/params", glob.glob("config/params/*")),
         ("share/" + PACKAGE + "/config/joint_limits", glob.glob("config/joint_limits/*")),
