@@ -173,15 +173,17 @@ class RosGraph:
 
         Returns a list of unclean exits, each naming the node with its exit code and log tail.
         """
+        # The test node goes first, while its peers are still alive: destroying DDS readers
+        # while Fast DDS removes the participants of stopped processes segfaulted once here.
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
         unclean = []
         for p in reversed(self.processes):
             code, why = p.stop_and_judge()
             if why is not None:
                 unclean.append(f"{p.name} (pid {p.popen.pid}) {why}; last lines of its log "
                                f"{p.log_path}:\n{p.log_tail()}")
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
         return unclean
 
 
