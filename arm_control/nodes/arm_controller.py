@@ -38,6 +38,7 @@ from arm_kinematics.nodes.conversions import (
 )
 from arm_kinematics.nodes.ros_common import (
     RELIABLE,
+    RELIABLE_PUBLISHER,
     ROBOT_PARAMETERS,
     Parameter,
     declare_parameters,
@@ -94,8 +95,8 @@ class ArmController(Node):
         self.last_state_wall = None
         self.status = ""
 
-        self.command_pub = self.create_publisher(JointState, "/joint_commands", RELIABLE)
-        self.state_pub = self.create_publisher(ControllerState, "~/controller_state", 10)
+        self.command_pub = self.create_publisher(JointState, "/joint_commands", RELIABLE_PUBLISHER)
+        self.state_pub = self.create_publisher(ControllerState, "~/controller_state", RELIABLE_PUBLISHER)
         self.status_pub = self.create_publisher(DiagnosticStatus, "~/status", LATCHED)
         self.create_subscription(JointState, "/joint_states", self.on_state, RELIABLE)
         self.wrench_sub = None      # /ft_sensor/wrench, subscribed in the force modes only (it doubles

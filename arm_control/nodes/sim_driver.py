@@ -33,7 +33,13 @@ from std_srvs.srv import Trigger
 from arm_control.nodes.sim_driver_parameters import PARAMETERS, checked_disturbance, declare_driver_parameters
 from arm_control.simulation import CommandError, DynamicJointSimulator, KinematicJointSimulator
 from arm_kinematics.nodes.conversions import wrench_from_vector
-from arm_kinematics.nodes.ros_common import RELIABLE, JointStateError, positions_from_joint_state, run_node
+from arm_kinematics.nodes.ros_common import (
+    RELIABLE,
+    RELIABLE_PUBLISHER,
+    JointStateError,
+    positions_from_joint_state,
+    run_node,
+)
 
 MAX_CATCH_UP = 0.25        # s of simulated time one tick may catch up; beyond it time is skipped
 LOCKSTEP_REPEAT = 0.5      # s without commands after which lockstep re-publishes its state
@@ -60,8 +66,8 @@ class SimDriver(Node):
         self.overspeed = OVERSPEED * self.model.velocity_limits
         self.joint_names = list(self.model.joint_names)
 
-        self.state_pub = self.create_publisher(JointStateMsg, "/joint_states", RELIABLE)
-        self.wrench_pub = self.create_publisher(WrenchStamped, "/ft_sensor/wrench", RELIABLE)
+        self.state_pub = self.create_publisher(JointStateMsg, "/joint_states", RELIABLE_PUBLISHER)
+        self.wrench_pub = self.create_publisher(WrenchStamped, "/ft_sensor/wrench", RELIABLE_PUBLISHER)
         self.status_pub = self.create_publisher(DiagnosticStatus, "~/status", LATCHED)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10) if self.time_mode == "lockstep" else None
         self.create_subscription(JointStateMsg, "/joint_commands", self.on_command, RELIABLE)

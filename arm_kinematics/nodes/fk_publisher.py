@@ -25,7 +25,7 @@ from arm_kinematics.nodes.conversions import (
 )
 from arm_kinematics.nodes.ros_common import (
     LATCHED,
-    RELIABLE,
+    RELIABLE_PUBLISHER,
     ROBOT_PARAMETERS,
     JointStateError,
     Parameter,
@@ -53,9 +53,9 @@ class ForwardKinematics(Node):
         self.model = declare_robot(self)     # also sets self.robot_urdf
         self.backend = KinematicsBackend(self.model)    # Pinocchio: the fast single-call path
         self.publish_link_poses = declare_parameters(self, PARAMETERS).publish_link_poses
-        self.pose_pub = self.create_publisher(PoseStamped, "/tool_pose", RELIABLE)
-        self.twist_pub = self.create_publisher(TwistStamped, "/tool_twist", RELIABLE)
-        self.links_pub = self.create_publisher(PoseArray, "/link_poses", RELIABLE)
+        self.pose_pub = self.create_publisher(PoseStamped, "/tool_pose", RELIABLE_PUBLISHER)
+        self.twist_pub = self.create_publisher(TwistStamped, "/tool_twist", RELIABLE_PUBLISHER)
+        self.links_pub = self.create_publisher(PoseArray, "/link_poses", RELIABLE_PUBLISHER)
         self.tf_pub = self.create_publisher(TFMessage, "/tf", TF_QOS)
         self.tf_static_pub = self.create_publisher(TFMessage, "/tf_static", LATCHED)
         self.description_pub = self.create_publisher(String, "/robot_description", LATCHED)

@@ -194,8 +194,13 @@ def positions_from_joint_state(model, msg, field="position", require_all=True):
 
 
 # /joint_states and /joint_commands are reliable (DESIGN.md: MoveIt and robot_state_publisher
-# read it), keep-last 10.
+# read it), keep-last 10 for a reader: a controller wants the newest states, not a backlog.
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+# What the suite's publishers offer: reliable with a deeper history. A reliable keep-last writer
+# drops a sample its reader has not acknowledged once `depth` newer ones are written, so a
+# recorder stalled for 10 cycles on a loaded machine lost messages with depth 10; 100 cycles of
+# 1-2 ms give it 0.1-0.2 s.
+RELIABLE_PUBLISHER = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 
 
 def subscribe_joint_states(node, model, on_state):
