@@ -17,6 +17,9 @@ NODES = {
     "robot_markers": "arm_kinematics.nodes.robot_markers:main",
     "arm_bringup": "arm_control.bringup:main",
     "arm-suite": "arm_control.nodes.cli.main:main",
+    "bag_recorder": "arm_control.nodes.bag_recorder:main",
+    "bag_player": "arm_control.nodes.bag_player:main",
+    "arm-bag": "arm_control.bag.cli:main",
 }
 
 setup(
