@@ -1,100 +1,168 @@
-"""`./arm demo`: bring the suite up on the PUMA 560 and show each node doing its job.
+"""`./arm demo`: bring the whole suite up on the PUMA 560 and run one scripted task through its
+real interfaces, then write a summary, plots, a Markdown report and the bag into one folder.
 
-Starts arm_bringup (every installed node, separate processes, an isolated localhost DDS domain),
-then, as an ordinary ROS client: reads /joint_states, commands a pose and watches the driver get
-there, and asks every service that is up (FK, IK, dynamics, trajectory) one question, printing
-the answers. Stops everything cleanly and exits 0 only if all of that worked.
+The suite runs as separate processes started by arm_bringup (sim_driver in the effort interface
+with a contact plane, fk_publisher, robot_markers, ik_server, dynamics_server,
+trajectory_server, bag_recorder; arm_controller in a second arm_bringup, so that it can be
+restarted with a mass error in its model). The driver runs in lockstep by default: the run is
+the same on a slow machine. Each step judges itself against a stated threshold; the exit code is
+0 only if every step passed and every process stopped cleanly.
+
+    ./arm demo                              # PUMA 560, into demo_output/
+    ./arm demo --output /tmp/run --force    # replace what /tmp/run holds
+    ./arm demo --robot config/robots/panda.yaml --realtime
 """
 import argparse
 import os
-import signal
-import subprocess
+import shutil
 import sys
 import time
 
-import numpy as np
-import rclpy
-from sensor_msgs.msg import JointState
+import yaml
 
-from arm_control.bringup import installed_nodes
-from arm_control.nodes.demo_steps import SERVICE_NODES, run_steps
-from arm_kinematics import RobotModel
-from arm_kinematics.nodes.ros_common import RELIABLE
-from arm_kinematics.robot_files import resolve_robot_path
+from arm_control.demo_report import StepResult, summary_text
+from arm_control.demo_script import LOCKSTEP_PERIOD, script_for, suite_parameters
+from arm_control.nodes.demo_client import COUNTED, DemoClient, DemoError
+from arm_control.nodes.demo_contact import CONTACT_STEPS
+from arm_control.nodes.demo_output import bag_step, write_outputs
+from arm_control.nodes.demo_progress import Progress
+from arm_control.nodes.demo_steps import FREE_SPACE_STEPS, step_ruckig
+from arm_control.nodes.demo_suite import Suite
+from arm_kinematics.robot_files import RobotDescriptionError, load_robot_source, resolve_robot_path
+
+RECORDED = COUNTED + ("/joint_commands",)
 
 
-class DemoClient:
-    def __init__(self, node, bringup, nodes):
-        self.node, self.bringup, self.nodes = node, bringup, nodes
-        self.states = []
-        node.create_subscription(JointState, "/joint_states", self.states.append, RELIABLE)
-        self.commands = node.create_publisher(JointState, "/joint_commands", RELIABLE)
+class DemoRun:
+    """What the steps share: the client, the model, the script and what the plots need."""
 
-    def spin_until(self, predicate, timeout, what):
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if predicate():
-                return
-            if self.bringup.poll() is not None:
-                raise RuntimeError(f"arm_bringup exited ({self.bringup.returncode}) while waiting for {what}")
-            rclpy.spin_once(self.node, timeout_sec=0.02)
-        raise RuntimeError(f"timed out after {timeout:g} s waiting for {what}")
+    def __init__(self, demo, model, script, suite):
+        self.demo, self.model, self.script, self.suite = demo, model, script, suite
+        self.record = {}
 
-    def pause(self, seconds):
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            rclpy.spin_once(self.node, timeout_sec=max(0.0, end - time.monotonic()))
+    def line_start(self):
+        return self.script.lifted(0.06, shift=-0.04)
 
-    def call(self, srv_type, name, request, timeout=20.0):
-        if SERVICE_NODES.get(name) not in self.nodes:
-            return None   # that node is not part of this bringup
-        client = self.node.create_client(srv_type, name)
-        self.spin_until(client.service_is_ready, timeout, f"service {name}")
-        for attempt in range(3):
-            # A response can be lost right after discovery (rmw_fastrtps drops it when the
-            # client's reader has not matched yet); these services are pure, so ask again.
-            future = client.call_async(request)
-            try:
-                self.spin_until(future.done, timeout / 3, f"{name} to answer")
-                return future.result()
-            except RuntimeError:
-                client.remove_pending_request(future)
-                if attempt == 2:
-                    raise
 
-    def position(self):
-        return np.array(self.states[-1].position)
+def step_mass_error(run):
+    """The Ruckig move again, by a controller whose model has every mass +10 %."""
+    demo = run.demo
+    run.suite.stop_controller()
+    demo.trigger("/sim_driver/reset")        # joints back to the start of the first move
+    count = len(demo.controller_states)
+    run.suite.start_controller(["-p", "model_mass_scale:=1.1"], "arm_controller (mass error)")
+    demo.spin_until(lambda: len(demo.controller_states) > count + 20, 120.0, "the restarted controller")
+    demo.wait_sim(0.3, "mass-error controller: holding")
+    return step_ruckig(run, "Ruckig move, model masses +10 %", "mass_error")
+
+
+STEPS = FREE_SPACE_STEPS + CONTACT_STEPS + (step_mass_error,)
+
+
+def parse_args(argv):
+    parser = argparse.ArgumentParser(prog="arm demo", description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter,
+                                     epilog="\n\n".join(__doc__.split("\n\n")[1:]))
+    parser.add_argument("--robot", default="config/robots/puma560.yaml",
+                        help="robot file: a YAML of config/robots, a URDF or a xacro (default: the PUMA 560)")
+    parser.add_argument("--output", default="demo_output", help="folder for the summary, plots, report "
+                        "and bag; must be empty or absent (default: demo_output)")
+    parser.add_argument("--force", action="store_true", help="empty a non-empty --output folder first")
+    parser.add_argument("--headless", action="store_true", help="no progress bar redrawn in place "
+                        "(one plain line per step, for CI logs); the plots are files either way")
+    time_mode = parser.add_mutually_exclusive_group()
+    time_mode.add_argument("--lockstep", dest="time_mode", action="store_const", const="lockstep",
+                           help="the driver advances one control period per command (default: "
+                           "deterministic, however slow the machine)")
+    time_mode.add_argument("--realtime", dest="time_mode", action="store_const", const="realtime",
+                           help="the driver follows the wall clock")
+    parser.set_defaults(time_mode="lockstep")
+    return parser.parse_args(argv)
+
+
+def prepare_output(path, force):
+    """The output folder, created; a non-empty one is refused unless --force (then emptied)."""
+    path = os.path.abspath(path)
+    if os.path.isdir(path) and os.listdir(path):
+        if not force:
+            raise SystemExit(f"arm demo: --output {path} is not empty; choose another folder or "
+                             "add --force to replace its contents")
+        shutil.rmtree(path)
+    elif os.path.exists(path) and not os.path.isdir(path):
+        raise SystemExit(f"arm demo: --output {path} exists and is not a folder")
+    os.makedirs(os.path.join(path, "logs"), exist_ok=True)
+    return path
+
+
+def run_steps(run, progress):
+    results = []
+    for i, step in enumerate(STEPS, 1):
+        started = time.monotonic()
+        try:
+            result = step(run)
+        except DemoError as e:
+            result = StepResult(step.__name__.removeprefix("step_"), False, {}, str(e))
+        verdict = "pass" if result.passed else "FAIL"
+        took = time.monotonic() - started
+        progress.line(f"[{i:2d}/{len(STEPS)}] {result.title:<46s} {verdict}  ({took:.1f} s)"
+                      + (f"  {result.detail}" if result.detail else ""))
+        results.append(result)
+        if not result.passed and not result.figures:       # an interface broke: stop here
+            break
+    return results
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--robot", default="config/robots/puma560.yaml")
-    parser.add_argument("--nodes", help="comma-separated nodes to bring up (default: all)")
-    args = parser.parse_args(argv)
-    robot = str(resolve_robot_path(args.robot))
-    os.environ.setdefault("ROS_DOMAIN_ID", str(50 + os.getpid() % 50))
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    nodes = args.nodes.split(",") if args.nodes else installed_nodes()
-    cmd = [os.path.join(os.path.dirname(sys.executable), "arm_bringup"), "--robot", robot,
-           "--nodes", ",".join(nodes)]
-    print(f"# arm_suite demo: {robot} on ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']} (localhost)")
-    bringup = subprocess.Popen(cmd)
-    rclpy.init()
-    node = rclpy.create_node("arm_demo")
-    ok = False
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    started = time.monotonic()
     try:
-        run_steps(DemoClient(node, bringup, nodes), RobotModel.from_yaml(robot))
-        ok = True
-    except RuntimeError as e:
-        print(f"demo failed: {e}")
+        robot = str(resolve_robot_path(args.robot))
+        model = load_robot_source(robot).model
+    except RobotDescriptionError as e:
+        print(f"arm demo: --robot: {e}", file=sys.stderr)
+        return 2
+    out = prepare_output(args.output, args.force)
+    script = script_for(model)
+    params_file = os.path.join(out, "params.yaml")
+    with open(params_file, "w", encoding="utf-8") as f:
+        yaml.safe_dump(suite_parameters(model, script, args.time_mode), f, sort_keys=False)
+    domain = int(os.environ.get("ROS_DOMAIN_ID") or 50 + os.getpid() % 50)
+    progress = Progress(live=not args.headless and sys.stderr.isatty())
+    progress.line(f"# arm_suite demo: {model.name} ({robot}), {args.time_mode}"
+                  + (f" ({LOCKSTEP_PERIOD * 1e3:g} ms per cycle)" if args.time_mode == "lockstep" else "")
+                  + f", ROS_DOMAIN_ID={domain} (localhost), output {out}")
+    suite = Suite(robot, params_file, out, domain)
+    demo, run, results = None, None, []
+    try:
+        suite.start(os.path.join(out, "bag"))
+        demo = DemoClient(domain, suite.problem, progress)
+        suite.wait_until_recording(demo, RECORDED)
+        progress.line(f"suite up in {time.monotonic() - started:.1f} s: {', '.join(suite.nodes)} "
+                      f"(logs in {os.path.join(out, 'logs')})")
+        run = DemoRun(demo, model, script, suite)
+        results = run_steps(run, progress)
+    except DemoError as e:
+        results.append(StepResult("bring-up", False, {}, str(e)))
     finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-        if bringup.poll() is None:
-            bringup.send_signal(signal.SIGINT)
-        code = bringup.wait(timeout=30)
-        print(f"# arm_bringup stopped (exit {code})")
-    return 0 if ok and code == 0 else 1
+        suite.stop_controller()
+        received = {}
+        if demo is not None:
+            # Lockstep: no controller, no traffic. Give the recorder time to take what is queued.
+            demo.pause(1.5)
+            received = {topic: set(stamps) for topic, stamps in demo.stamps.items()}
+            demo.close()
+        codes = suite.stop()
+    results.append(bag_step(os.path.join(out, "bag"), received))
+    if any(codes.values()):
+        results.append(StepResult("clean shutdown", False, {}, ", ".join(
+            f"{name} exit {code}" for name, code in codes.items() if code)))
+    elapsed = time.monotonic() - started
+    write_outputs(out, run.record if run else {}, results, demo, model, script, args, elapsed)
+    print("\n" + summary_text(results))
+    passed = all(r.passed for r in results)
+    print(f"\n{sum(r.passed for r in results)} of {len(results)} steps passed in {elapsed:.1f} s; "
+          f"report: {os.path.join(out, 'report.md')}")
+    return 0 if passed else 1
 
 
 if __name__ == "__main__":

@@ -1,116 +1,130 @@
-"""The steps of `./arm demo`, one per node; a step whose node is not up is skipped and says so."""
+"""The free-space steps of `./arm demo`: FK, IK, a Ruckig move and an LSPB via path executed by
+computed torque. Each step returns a StepResult judged against its thresholds
+(arm_control.demo_script.THRESHOLDS); what the plots need goes into `run.record`."""
 import time
 
 import numpy as np
+from arm_interfaces.msg import ErrorCode
+from arm_interfaces.srv import ComputeFK, ComputeIK, PlanTrajectory
+from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectoryPoint
+
+from arm_control.demo_report import Series, StepResult
+from arm_control.demo_script import LOCKSTEP_PERIOD, THRESHOLDS, tracking_figures
+from arm_control.nodes.demo_client import DemoError, seconds
+from arm_kinematics.ik.goals import pose_errors
+from arm_kinematics.nodes.conversions import pose_from_transform, transform_from_pose
 
 
-def fmt(values, digits=4):
-    return "[" + ", ".join(f"{v:+.{digits}f}" for v in values) + "]"
+def judge(title, kind, figures, detail=""):
+    """StepResult whose pass/fail is the step's thresholds applied to its figures."""
+    failed = [t.text() for t in THRESHOLDS[kind] if not t.holds(figures[t.name][0])]
+    if failed:
+        detail = "; ".join(filter(None, [detail, "failed: " + ", ".join(failed)]))
+    return StepResult(title, not failed, figures, detail)
 
 
-def show_joint_states(demo):
-    demo.spin_until(lambda: len(demo.states) >= 5, 30.0, "/joint_states")
-    names = list(demo.states[-1].name)
-    print(f"/joint_states: {len(names)} joints {names}")
-    for msg in demo.states[-3:]:
-        print(f"  t={msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9:.3f}  q={fmt(msg.position)}")
-    return names
+def step_fk(run):
+    """/tool_pose (fk_publisher, on every /joint_states) against /compute_fk of the same state."""
+    demo = run.demo
+    demo.spin_until(lambda: demo.last_state_msg is not None and demo.tool_pose_at(
+        seconds(demo.last_state_msg.header.stamp)) is not None, 30.0, "/tool_pose of a live state")
+    msg = demo.last_state_msg
+    T_topic = demo.tool_pose_at(seconds(msg.header.stamp))
+    started = time.monotonic()
+    r = demo.call(ComputeFK, "/compute_fk", ComputeFK.Request(robot_state=msg, fk_link_names=["tool"]))
+    wall = time.monotonic() - started
+    if r.error_code.val != ErrorCode.SUCCESS:
+        raise DemoError(f"/compute_fk: {r.message}")
+    T_service = transform_from_pose(r.pose_stamped[0].pose)
+    position, orientation = pose_errors(T_topic, T_service)
+    figures = {"position difference": (position, "m"), "orientation difference": (orientation, "rad"),
+               "call": (wall * 1e3, "ms")}
+    return judge("FK: /tool_pose vs /compute_fk", "fk", figures)
 
 
-def move_to(demo, names, target):
-    print(f"/joint_commands: position {fmt(target)}")
-    demo.commands.publish(JointState(name=names, position=list(target)))
-    start = time.monotonic()
-    demo.spin_until(lambda: np.allclose(demo.position(), target, atol=1e-6), 30.0, "the commanded pose")
-    print(f"  reached in {time.monotonic() - start:.2f} s: q={fmt(demo.position())}")
-
-
-def demo_pose(model):
-    """A pose well inside the limits and away from singularities: 30 % of the way to the upper limit."""
-    mid = 0.5 * (model.lower + model.upper)
-    return np.round(mid + 0.3 * (model.upper - mid), 3)
-
-
-STEPS = []   # (title, function(demo, model, q)) run after the driver has reached the demo pose
-
-
-def run_steps(demo, model):
-    names = show_joint_states(demo)
-    assert names == model.joint_names, f"driver joints {names} != model joints {model.joint_names}"
-    q = demo_pose(model)
-    move_to(demo, names, q)
-    for title, step in STEPS:
-        print(f"{title}:")
-        if step(demo, model, q) is None:
-            print("  (node not running: skipped)")
-
-
-def step_fk(demo, model, q):
-    from arm_interfaces.srv import ComputeFK
-
-    r = demo.call(ComputeFK, "/compute_fk", ComputeFK.Request(fk_link_names=["wrist", "tool"]))
-    if r is None:
-        return None
-    for name, pose in zip(r.fk_link_names, r.pose_stamped, strict=True):
-        p, o = pose.pose.position, pose.pose.orientation
-        print(f"  {name:5s} in {pose.header.frame_id}: xyz=[{p.x:+.4f}, {p.y:+.4f}, {p.z:+.4f}] m  "
-              f"quat(x,y,z,w)=[{o.x:+.4f}, {o.y:+.4f}, {o.z:+.4f}, {o.w:+.4f}]")
-    return r
-
-
-def step_ik(demo, model, q):
-    from arm_interfaces.srv import ComputeIK
-    from geometry_msgs.msg import PoseStamped
-
-    from arm_kinematics.nodes.conversions import pose_from_transform
-
+def step_ik(run):
+    """Every IK solution of the Ruckig move's goal pose; the one nearest the nominal goal is used."""
+    model, script = run.model, run.script
     request = ComputeIK.Request(all_solutions=True)
-    request.target = PoseStamped(pose=pose_from_transform(model.fk(q)))
-    r = demo.call(ComputeIK, "/compute_ik", request)
-    if r is None:
-        return None
-    print(f"  goal = FK(current q); {r.solver_used}: {len(r.solutions)} solution(s) in "
-          f"{r.solve_time * 1e6:.0f} µs, error {r.position_error:.1e} m / {r.orientation_error:.1e} rad")
-    for s in r.solutions[:8]:
-        print(f"    q={fmt(s.position)}")
-    return r
+    request.target = PoseStamped(pose=pose_from_transform(model.fk(script.goal)))
+    started = time.monotonic()
+    r = run.demo.call(ComputeIK, "/compute_ik", request)
+    wall = time.monotonic() - started
+    solutions = [np.array(s.position) for s in r.solutions]
+    errors = [ik_error(model, q, model.fk(script.goal)) for q in solutions]
+    figures = {"solutions": (len(solutions), ""), "solve time": (r.solve_time * 1e3, "ms"),
+               "call": (wall * 1e3, "ms"),
+               "worst solution error": (max(errors, default=float("nan")), "m|rad")}
+    if solutions:
+        run.record["goal"] = min(solutions, key=lambda q: np.abs(q - script.goal).max())
+    problem = r.message if r.error_code.val != ErrorCode.SUCCESS else ""
+    return judge(f"IK: all solutions ({r.solver_used})", "ik", figures, problem)
 
 
-def step_dynamics(demo, model, q):
-    from arm_interfaces.srv import ComputeDynamics
-
-    r = demo.call(ComputeDynamics, "/compute_dynamics",
-                  ComputeDynamics.Request(position=list(q), velocity=[0.5] * model.n, compute_terms=True))
-    if r is None:
-        return None
-    print(f"  gravity torques G(q) = {fmt(r.gravity_terms, 3)} N·m")
-    print(f"  tau at q̇ = 0.5 rad/s = {fmt(r.effort, 3)} N·m  ({r.compute_time * 1e6:.0f} µs)")
-    return r
+def ik_error(model, q, T_goal):
+    """max(position error m, orientation error rad) of FK(q) against T_goal, checked here."""
+    if np.any(q < model.lower - 1e-9) or np.any(q > model.upper + 1e-9):
+        return float("inf")
+    return max(pose_errors(model.fk(q), T_goal))
 
 
-def step_trajectory(demo, model, q):
-    from arm_interfaces.srv import PlanTrajectory
-    from trajectory_msgs.msg import JointTrajectoryPoint
+def ik_nearest(run, T_goal, seed):
+    """The IK solution nearest `seed` for a tool pose (one /compute_ik call)."""
+    seed = JointState(name=run.model.joint_names, position=[float(v) for v in seed])
+    request = ComputeIK.Request(target=PoseStamped(pose=pose_from_transform(T_goal)), seed=seed)
+    r = run.demo.call(ComputeIK, "/compute_ik", request)
+    if r.error_code.val != ErrorCode.SUCCESS:
+        raise DemoError(f"/compute_ik: {r.message}")
+    return np.array(r.solution.position)
 
-    goal = np.round(0.5 * (model.lower + model.upper) - 0.2 * (model.upper - model.lower) * 0.5, 3)
-    request = PlanTrajectory.Request(joint_waypoints=[JointTrajectoryPoint(positions=list(goal))])
+
+def plan(run, waypoints, method, velocity_scaling=0.6):
+    """/plan_trajectory from the current state (at rest) through `waypoints`."""
+    demo = run.demo
+    start = JointState(name=run.model.joint_names, position=[float(v) for v in demo.q])
+    request = PlanTrajectory.Request(
+        start_state=start, method=method, velocity_scaling=velocity_scaling, acceleration_scaling=0.6,
+        sample_period=LOCKSTEP_PERIOD,
+        joint_waypoints=[JointTrajectoryPoint(positions=[float(v) for v in w]) for w in waypoints])
     r = demo.call(PlanTrajectory, "/plan_trajectory", request)
-    if r is None:
-        return None
-    print(f"  ruckig to {fmt(goal, 3)}: {len(r.trajectory.points)} samples, {r.duration:.3f} s "
-          f"(planned in {r.planning_time * 1e3:.1f} ms); executing on the driver")
-    for point in r.trajectory.points[::10]:   # stream positions at 10x the sample period
-        demo.commands.publish(JointState(name=model.joint_names, position=list(point.positions)))
-        demo.pause(0.01)
-    demo.commands.publish(JointState(name=model.joint_names, position=list(goal)))
-    demo.spin_until(lambda: np.allclose(demo.position(), goal, atol=1e-6), 30.0, "the trajectory's end")
-    print(f"  driver at q={fmt(demo.position())}")
+    if r.error_code.val != ErrorCode.SUCCESS:
+        raise DemoError(f"/plan_trajectory ({method}): {r.message}")
     return r
 
 
-STEPS += [("/compute_fk", step_fk), ("/compute_ik", step_ik), ("/compute_dynamics", step_dynamics),
-          ("/plan_trajectory", step_trajectory)]
-# The node behind each service: a service whose node was started is waited for, others skipped.
-SERVICE_NODES = {"/compute_fk": "fk_publisher", "/compute_ik": "ik_server",
-                 "/compute_dynamics": "dynamics_server", "/plan_trajectory": "trajectory_server"}
+def execute(run, title, response, record_key=None):
+    """Run a planned trajectory through ~/follow_joint_trajectory; figures from ~/controller_state."""
+    demo = run.demo
+    result, t0, t1 = demo.follow(response.trajectory, title)
+    states = demo.between(demo.controller_states, t0, t1, key=lambda s: seconds(s.header.stamp))
+    errors = np.array([s.error.positions for s in states])
+    rms, worst = tracking_figures(errors)
+    if record_key:
+        t = np.array([seconds(s.header.stamp) for s in states])
+        run.record[record_key] = {
+            "reference": Series(t, np.array([s.reference.positions for s in states])),
+            "measured": Series(t, np.array([s.feedback.positions for s in states])),
+            "error": Series(t - t0, errors)}
+    figures = {"duration": (response.duration, "s"), "planning": (response.planning_time * 1e3, "ms"),
+               "tracking RMS": (rms, "rad"), "tracking max": (worst, "rad"), "cycles": (len(states), "")}
+    detail = "" if result.error_code == 0 else f"action error {result.error_code}: {result.error_string}"
+    step = judge(title, "joint", figures, detail)
+    step.passed = step.passed and result.error_code == 0
+    return step
+
+
+def step_ruckig(run, title="Ruckig move, computed torque", key="exact"):
+    goal = run.record.get("goal", run.script.goal)
+    return execute(run, title, plan(run, [goal], "ruckig"), key)
+
+
+def step_lspb_via(run):
+    """Through the via point to the start of the Cartesian line (above the plane)."""
+    run.record["line_start_q"] = q_line = ik_nearest(run, run.line_start(), run.script.contact)
+    path = plan(run, [run.script.via, q_line], "lspb_via")
+    return execute(run, "LSPB via-point path, computed torque", path, "via")
+
+
+FREE_SPACE_STEPS = (step_fk, step_ik, step_ruckig, step_lspb_via)

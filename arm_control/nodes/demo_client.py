@@ -1,0 +1,226 @@
+"""The demo's ROS client: one rclpy node that watches the suite's topics and calls its interfaces.
+
+It keeps every /joint_states, /ft_sensor/wrench, /tool_pose and ~/controller_state it receives
+(by stamp, for the plots and the loss count against the bag) and waits in *simulated* time (the
+stamps of /joint_states: the driver's clock in lockstep), so the script is the same on a slow
+machine. Own executor and context: nothing global is left behind at shutdown.
+"""
+import time
+
+import numpy as np
+import rclpy
+from arm_interfaces.msg import ControllerState
+from arm_interfaces.srv import SetControlMode
+from control_msgs.action import FollowJointTrajectory
+from geometry_msgs.msg import PoseStamped, WrenchStamped
+from rclpy.action import ActionClient
+from rclpy.executors import SingleThreadedExecutor
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+from arm_kinematics.nodes.conversions import transform_from_pose, vector_from_wrench
+from arm_kinematics.nodes.ros_common import RELIABLE
+
+CONTROLLER = "/arm_controller"
+# The topics whose every message the demo counts, to compare with what the bag holds.
+COUNTED = ("/joint_states", "/ft_sensor/wrench", "/tool_pose", f"{CONTROLLER}/controller_state")
+
+
+def seconds(stamp):
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+class DemoError(RuntimeError):
+    """A step could not run (a node died, an interface did not answer): the demo stops."""
+
+
+class DemoClient:
+    def __init__(self, domain_id, alive, progress):
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain_id)
+        self.node = rclpy.create_node("arm_demo", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.alive, self.progress = alive, progress   # alive() -> "" or why the suite is down
+        self.states = []            # (t, q, qd)
+        self.wrenches = {}          # stamp (ns) -> wrench_T [f; n] (tool on environment, in {T})
+        self.tool_poses = {}        # stamp (ns) -> ^B_T T
+        self.last_state_msg = None
+        self.controller_states = []
+        self.stamps = {topic: set() for topic in COUNTED}   # stamps (ns) received per topic
+        n = self.node
+        n.create_subscription(JointState, "/joint_states", self.on_state, RELIABLE)
+        n.create_subscription(WrenchStamped, "/ft_sensor/wrench", self.on_wrench, RELIABLE)
+        n.create_subscription(PoseStamped, "/tool_pose", self.on_tool_pose, RELIABLE)
+        n.create_subscription(ControllerState, f"{CONTROLLER}/controller_state", self.on_controller_state,
+                              1000)
+        self.cartesian_target = n.create_publisher(PoseStamped, f"{CONTROLLER}/cartesian_target", 10)
+        self.wrench_target = n.create_publisher(WrenchStamped, f"{CONTROLLER}/wrench_target", 10)
+        self.commands = n.create_publisher(JointState, "/joint_commands", RELIABLE)
+        self.action = ActionClient(n, FollowJointTrajectory, f"{CONTROLLER}/follow_joint_trajectory")
+        self.clients = {}
+
+    def close(self):
+        self.action.destroy()
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+    # ---- what arrives ---------------------------------------------------------------------
+    def _count(self, topic, stamp):
+        self.stamps[topic].add(stamp.sec * 1_000_000_000 + stamp.nanosec)
+
+    def on_state(self, msg):
+        self._count("/joint_states", msg.header.stamp)
+        self.last_state_msg = msg
+        self.states.append((seconds(msg.header.stamp), np.array(msg.position), np.array(msg.velocity)))
+
+    def on_wrench(self, msg):
+        self._count("/ft_sensor/wrench", msg.header.stamp)
+        s = msg.header.stamp
+        self.wrenches[s.sec * 1_000_000_000 + s.nanosec] = vector_from_wrench(msg.wrench)
+
+    def on_tool_pose(self, msg):
+        self._count("/tool_pose", msg.header.stamp)
+        s = msg.header.stamp
+        self.tool_poses[s.sec * 1_000_000_000 + s.nanosec] = transform_from_pose(msg.pose)
+
+    def on_controller_state(self, msg):
+        self._count(f"{CONTROLLER}/controller_state", msg.header.stamp)
+        self.controller_states.append(msg)
+
+    @property
+    def now(self):
+        """Simulated time of the latest /joint_states (s)."""
+        return self.states[-1][0] if self.states else 0.0
+
+    @property
+    def q(self):
+        return self.states[-1][1]
+
+    def between(self, records, t0, t1, key=lambda r: r[0]):
+        return [r for r in records if t0 - 1e-9 <= key(r) <= t1 + 1e-9]
+
+    def wrench_at(self, t):
+        return self.wrenches.get(int(round(t * 1e9)))
+
+    def tool_pose_at(self, t):
+        return self.tool_poses.get(int(round(t * 1e9)))
+
+    # ---- waiting --------------------------------------------------------------------------
+    def spin_until(self, predicate, timeout, what):
+        deadline = time.monotonic() + timeout
+        while not predicate():
+            problem = self.alive()
+            if problem:
+                raise DemoError(f"{problem} while waiting for {what}")
+            if time.monotonic() > deadline:
+                raise DemoError(f"timed out after {timeout:g} s waiting for {what}")
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def pause(self, seconds):
+        """Spin for `seconds` of wall time."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def wait_sim(self, duration, what, timeout=120.0):
+        """Let `duration` s of simulated time pass, with a progress bar."""
+        t0 = self.now
+        self.progress.start(what, duration)
+
+        def done():
+            self.progress.update(self.now - t0)
+            return self.now >= t0 + duration - 1e-9
+        self.spin_until(done, timeout, what)
+        self.progress.finish()
+
+    def wait_for_subscriber(self, publisher, timeout=30.0):
+        self.spin_until(lambda: publisher.get_subscription_count() > 0, timeout,
+                        f"a subscriber of {publisher.topic_name}")
+
+    # ---- services and the action ----------------------------------------------------------
+    def call(self, srv_type, name, request, timeout=30.0, resend_after=4.0):
+        """Call a service; the request is sent again after `resend_after` s of silence (a
+        response can be lost right after discovery: ros2/rmw_fastrtps#467)."""
+        if name not in self.clients:
+            self.clients[name] = self.node.create_client(srv_type, name)
+        client = self.clients[name]
+        deadline = time.monotonic() + timeout
+        self.spin_until(client.service_is_ready, timeout, f"service {name}")
+        while True:
+            future = client.call_async(request)
+            try:
+                self.spin_until(future.done, max(0.1, min(resend_after, deadline - time.monotonic())),
+                                f"the response of {name}")
+                return future.result()
+            except DemoError:
+                client.remove_pending_request(future)
+                if time.monotonic() >= deadline or self.alive():
+                    raise
+
+    def set_mode(self, mode, force_selection=(), constraint_frame=""):
+        r = self.call(SetControlMode, f"{CONTROLLER}/set_mode", SetControlMode.Request(
+            mode=mode, force_selection=list(force_selection), constraint_frame=constraint_frame))
+        if not r.success:
+            raise DemoError(f"~/set_mode {mode} refused: {r.message}")
+        # The loop takes the switch at its next cycle.
+        def switched():
+            return self.controller_states and self.controller_states[-1].mode == mode
+        for _ in range(5):
+            try:
+                return self.spin_until(switched, 3.0, f"mode {mode} in ~/controller_state")
+            except DemoError:
+                if self.alive():
+                    raise
+                self.nudge()
+        self.spin_until(switched, 30.0, f"mode {mode} in ~/controller_state")
+
+    def nudge(self):
+        """Work-around (arm_controller, lockstep): switched into a force mode, its first cycle may
+        come before /ft_sensor/wrench is matched; it then holds without a command and takes the
+        driver's repeated state as stale, so lockstep time stands still. One command with the last
+        effort advances the driver by one period; the controller answers the new state."""
+        last = self.controller_states[-1] if self.controller_states else None
+        if last is not None and last.output:
+            self.commands.publish(JointState(name=list(last.joint_names), effort=list(last.output)))
+
+    def trigger(self, name):
+        return self.call(Trigger, name, Trigger.Request())
+
+    def follow(self, trajectory, what, timeout=180.0):
+        """Send a FollowJointTrajectory goal and wait for its result, with a progress bar over
+        the trajectory's duration. Returns (result, t_start, t_end) in simulated time."""
+        self.spin_until(self.action.server_is_ready, 30.0, "the follow_joint_trajectory action server")
+        t_start = self.now     # header stamp 0: the goal starts at the controller's next cycle
+        future = self.action.send_goal_async(FollowJointTrajectory.Goal(trajectory=trajectory))
+        self.spin_until(future.done, 30.0, "the goal to be accepted")
+        handle = future.result()
+        if not handle.accepted:
+            raise DemoError(f"{what}: goal rejected")
+        last = trajectory.points[-1].time_from_start
+        self.progress.start(what, last.sec + last.nanosec * 1e-9)
+        result = handle.get_result_async()
+
+        def done():
+            self.progress.update(self.now - t_start)
+            return result.done()
+        self.spin_until(done, timeout, f"the result of {what}")
+        self.progress.finish()
+        return result.result().result, t_start, self.now
+
+    def publish_pose_target(self, T_B_T):
+        from arm_kinematics.nodes.conversions import pose_from_transform
+        self.wait_for_subscriber(self.cartesian_target)
+        msg = PoseStamped(pose=pose_from_transform(T_B_T))
+        self.cartesian_target.publish(msg)
+
+    def publish_wrench_target(self, wrench_C):
+        self.wait_for_subscriber(self.wrench_target)
+        msg = WrenchStamped()
+        msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = (float(v) for v in wrench_C[:3])
+        msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z = (float(v) for v in wrench_C[3:])
+        self.wrench_target.publish(msg)
+        self.spin_until(lambda: self.controller_states and np.isclose(
+            self.controller_states[-1].wrench_reference.force.z, wrench_C[2]), 30.0,
+            "the loop to take the force set-point")

@@ -1,0 +1,138 @@
+"""The Cartesian and contact steps of `./arm demo`: a straight line in {B}, compliance against the
+plane, force regulation to a set-point and a hybrid slide along the plane.
+
+Forces are read from /ft_sensor/wrench (what the tool exerts on the plane, in {T}) at the stamps
+of /joint_states, turned into {B} with the measured pose, and projected on the plane's normal:
+the push of the tool into the material (N)."""
+import numpy as np
+
+from arm_control.demo_report import Series
+from arm_control.demo_script import (
+    COMPLIANCE_PRESS,
+    COMPLIANCE_STIFFNESS_Z,
+    FORCE_SETPOINT,
+    PLANE_STIFFNESS,
+    compliance_force,
+    line_deviation,
+)
+from arm_control.nodes.demo_steps import execute, ik_nearest, judge, plan
+
+FORCE_AXES = (0, 0, 1, 0, 0, 0)     # z_C = z_B (the plane's normal) is force-controlled; {C} = {B}
+PUSH = [0.0, 0.0, -FORCE_SETPOINT, 0.0, 0.0, 0.0]   # tool on plane, in {C}: down
+SETTLE = 0.3                        # s of simulated time after a motion ends, before measuring
+
+
+def pushes(run, t0, t1):
+    """(t, push along −normal) for every state in [t0, t1] that has its wrench."""
+    demo, n = run.demo, run.script.plane_normal
+    out = []
+    for t, q, _ in demo.between(demo.states, t0, t1):
+        w = demo.wrench_at(t)
+        if w is not None:
+            out.append((t, -float(n @ (run.model.fk(q)[:3, :3] @ w[:3]))))
+    return np.array(out).reshape(-1, 2)
+
+
+def record_force(run, t0, t1, setpoint):
+    f = pushes(run, t0, t1)
+    run.record.setdefault("force", []).append((Series(f[:, 0], f[:, 1]),
+                                               Series(f[:, 0], np.full(len(f), setpoint))))
+    return f
+
+
+def wait_for_reference(run, T_goal, what, timeout=120.0):
+    """Until ~/controller_state's tool pose reference is at T_goal (the line has ended), then SETTLE."""
+    demo = run.demo
+
+    def arrived():
+        p = demo.controller_states[-1].tool_pose_reference.position if demo.controller_states else None
+        return p is not None and np.linalg.norm(np.array([p.x, p.y, p.z]) - T_goal[:3, 3]) < 1e-6
+    t0 = demo.now
+    demo.progress.start(what, None)
+    demo.spin_until(arrived, timeout, what)
+    demo.progress.finish()
+    demo.wait_sim(SETTLE, f"{what}: settling")
+    return t0, demo.now
+
+
+def tool_positions(run, t0, t1):
+    demo = run.demo
+    return np.array([run.model.fk(q)[:3, 3] for _, q, _ in demo.between(demo.states, t0, t1)])
+
+
+def step_line(run):
+    demo = run.demo
+    demo.set_mode("cartesian")
+    a, T_end = run.model.fk(demo.q)[:3, 3], run.script.lifted(0.01)
+    demo.publish_pose_target(T_end)
+    t0, t1 = wait_for_reference(run, T_end, "Cartesian line")
+    points = tool_positions(run, t0, t1)
+    run.record["lines"] = [(a, T_end[:3, 3])]
+    figures = {"length": (float(np.linalg.norm(T_end[:3, 3] - a)), "m"),
+               "max deviation": (line_deviation(points, a, T_end[:3, 3]), "m"),
+               "final error": (float(np.linalg.norm(points[-1] - T_end[:3, 3])), "m"),
+               "duration": (t1 - t0 - SETTLE, "s")}
+    return judge("Cartesian straight line (~/cartesian_target)", "line", figures)
+
+
+def step_compliance(run):
+    """Compliance (F57/F58): a joint reference COMPLIANCE_PRESS inside the plane; the steady push
+    is the stiffness in series with the plane's."""
+    demo, script = run.demo, run.script
+    demo.set_mode("compliance")
+    T_press = script.lifted(-COMPLIANCE_PRESS)
+    q_press = ik_nearest(run, T_press, demo.q)
+    t0 = demo.now
+    step = execute(run, "compliance", plan(run, [q_press], "ruckig", velocity_scaling=0.1))
+    demo.wait_sim(0.5, "compliance: settling in contact")
+    expected = compliance_force(COMPLIANCE_STIFFNESS_Z, PLANE_STIFFNESS, COMPLIANCE_PRESS)
+    f = record_force(run, t0, demo.now, expected)
+    steady = f[f[:, 0] >= demo.now - 0.2, 1]
+    figures = {"stiffness": (COMPLIANCE_STIFFNESS_Z, "N/m"), "expected force": (expected, "N"),
+               "steady force": (float(steady.mean()), "N"),
+               "force error": (float(abs(steady.mean() - expected)), "N")}
+    action = step.detail if "action error" in step.detail else ""
+    return judge("compliance against the plane", "compliance", figures, action)
+
+
+def step_force(run):
+    demo = run.demo
+    demo.set_mode("force", FORCE_AXES, "base")
+    t0 = demo.now
+    demo.publish_wrench_target(PUSH)
+    demo.wait_sim(1.5, f"force regulation to {FORCE_SETPOINT:g} N")
+    f = record_force(run, t0, demo.now, FORCE_SETPOINT)
+    steady = f[f[:, 0] >= demo.now - 0.3, 1]
+    figures = {"set-point": (FORCE_SETPOINT, "N"), "steady force": (float(steady.mean()), "N"),
+               "force error": (float(abs(steady.mean() - FORCE_SETPOINT)), "N"),
+               "ripple": (float(steady.std()), "N")}
+    return judge("force regulation (~/wrench_target)", "force", figures)
+
+
+def step_hybrid(run, distance=0.04):
+    """Hybrid (F51): slide `distance` m along x_B (in the plane) while pushing FORCE_SETPOINT."""
+    demo = run.demo
+    demo.set_mode("hybrid", FORCE_AXES, "base")
+    t0 = demo.now
+    demo.publish_wrench_target(PUSH)
+    demo.wait_sim(0.5, "hybrid: pushing")
+    T_start = run.model.fk(demo.q)
+    T_end = T_start.copy()
+    T_end[:3, 3] += [distance, 0.0, 0.0]
+    demo.publish_pose_target(T_end)
+    t_slide, t1 = wait_for_reference(run, T_end, "hybrid slide")
+    f = record_force(run, t0, t1, FORCE_SETPOINT)
+    sliding = f[f[:, 0] >= t_slide, 1]
+    n = run.script.plane_normal
+    offset = tool_positions(run, t1, t1)[-1] - T_end[:3, 3]
+    in_plane = offset - (offset @ n) * n
+    run.record.setdefault("lines", []).append((T_start[:3, 3], T_end[:3, 3]))
+    figures = {"slide": (distance, "m"),
+               "force RMS error": (float(np.sqrt(np.mean((sliding - FORCE_SETPOINT) ** 2))), "N"),
+               "force range": (f"{sliding.min():.2f}…{sliding.max():.2f}", "N"),
+               "final error": (float(np.linalg.norm(in_plane)), "m")}
+    return judge("hybrid slide along the plane", "hybrid", figures)
+
+
+CONTACT_STEPS = (step_line, step_compliance, step_force, step_hybrid)
+
