@@ -16,6 +16,7 @@ class StepResult:
     passed: bool
     figures: dict = field(default_factory=dict)   # name -> (value, unit); printed in this order
     detail: str = ""                              # why it failed, or a remark
+    threshold: str = ""                           # what it was judged against, e.g. "tracking RMS ≤ 0.001"
 
 
 @dataclass
@@ -42,18 +43,17 @@ def format_figure(value, unit):
 
 
 def summary_rows(steps):
-    """Rows (step, result, figures) of the summary table, figures joined in their order."""
-    return [(s.title, "pass" if s.passed else "FAIL",
+    """Rows (step, result, threshold, figures) of the summary table, figures joined in their order."""
+    return [(s.title, "pass" if s.passed else "FAIL", s.threshold,
              "; ".join(f"{k} {format_figure(*v)}" for k, v in s.figures.items())
              + (f" ({s.detail})" if s.detail else "")) for s in steps]
 
 
 def summary_text(steps):
     """The summary table as aligned plain text, for the terminal."""
-    rows = [("step", "result", "figures")] + summary_rows(steps)
-    w0 = max(len(r[0]) for r in rows)
-    w1 = max(len(r[1]) for r in rows)
-    lines = [f"{a:<{w0}}  {b:<{w1}}  {c}" for a, b, c in rows]
+    rows = [("step", "result", "threshold", "figures")] + summary_rows(steps)
+    w0, w1, w2 = (max(len(r[i]) for r in rows) for i in range(3))
+    lines = [f"{a:<{w0}}  {b:<{w1}}  {c:<{w2}}  {d}" for a, b, c, d in rows]
     lines.insert(1, "-" * min(120, max(len(line) for line in lines)))
     return "\n".join(lines)
 
@@ -65,8 +65,8 @@ def markdown_report(title, steps, plots, context):
     of (key, value) lines (robot, time mode, bag, machine)."""
     lines = [f"# {title}", ""]
     lines += [f"- **{key}**: {value}" for key, value in context]
-    lines += ["", "| step | result | figures |", "|---|---|---|"]
-    lines += [f"| {a} | {b} | {c.replace('|', '/')} |" for a, b, c in summary_rows(steps)]
+    lines += ["", "| step | result | threshold | figures |", "|---|---|---|---|"]
+    lines += [f"| {a} | {b} | {c} | {d.replace('|', '/')} |" for a, b, c, d in summary_rows(steps)]
     passed = sum(s.passed for s in steps)
     lines += ["", f"{passed} of {len(steps)} steps passed.", ""]
     for name, caption in plots.items():

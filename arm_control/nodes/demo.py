@@ -95,21 +95,24 @@ def prepare_output(path, force):
 
 
 def run_steps(run, progress):
-    results = []
+    """Run every step live; [finish(data) -> StepResult] (a step that broke: a fixed result)."""
+    finishers = []
     for i, step in enumerate(STEPS, 1):
         started = time.monotonic()
         try:
-            result = step(run)
+            outcome = step(run)
         except DemoError as e:
-            result = StepResult(step.__name__.removeprefix("step_"), False, {}, str(e))
+            outcome = StepResult(step.__name__.removeprefix("step_"), False, {}, str(e))
+        finish = outcome if callable(outcome) else (lambda data, result=outcome: result)
+        result = finish(run.demo)          # the live verdict; the summary's comes from the bag
         verdict = "pass" if result.passed else "FAIL"
         took = time.monotonic() - started
         progress.line(f"[{i:2d}/{len(STEPS)}] {result.title:<46s} {verdict}  ({took:.1f} s)"
                       + (f"  {result.detail}" if result.detail else ""))
-        results.append(result)
+        finishers.append(finish)
         if not result.passed and not result.figures:       # an interface broke: stop here
             break
-    return results
+    return finishers
 
 
 def main(argv=None):
@@ -132,7 +135,7 @@ def main(argv=None):
                   + (f" ({LOCKSTEP_PERIOD * 1e3:g} ms per cycle)" if args.time_mode == "lockstep" else "")
                   + f", ROS_DOMAIN_ID={domain} (localhost), output {out}")
     suite = Suite(robot, params_file, out, domain)
-    demo, run, results = None, None, []
+    demo, run, finishers, results = None, None, [], []
     try:
         suite.start(os.path.join(out, "bag"))
         demo = DemoClient(domain, suite.problem, progress)
@@ -140,7 +143,7 @@ def main(argv=None):
         progress.line(f"suite up in {time.monotonic() - started:.1f} s: {', '.join(suite.nodes)} "
                       f"(logs in {os.path.join(out, 'logs')})")
         run = DemoRun(demo, model, script, suite)
-        results = run_steps(run, progress)
+        finishers = run_steps(run, progress)
     except DemoError as e:
         results.append(StepResult("bring-up", False, {}, str(e)))
     finally:
@@ -152,12 +155,14 @@ def main(argv=None):
             received = {topic: set(stamps) for topic, stamps in demo.stamps.items()}
             demo.close()
         codes = suite.stop()
-    results.append(bag_step(os.path.join(out, "bag"), received))
+    bag_result, recording = bag_step(os.path.join(out, "bag"), received)
+    data = recording if recording is not None else demo
+    results += [finish(data) for finish in finishers] + [bag_result]
     if any(codes.values()):
         results.append(StepResult("clean shutdown", False, {}, ", ".join(
             f"{name} exit {code}" for name, code in codes.items() if code)))
     elapsed = time.monotonic() - started
-    write_outputs(out, run.record if run else {}, results, demo, model, script, args, elapsed)
+    write_outputs(out, run.record if run else {}, results, data, model, script, args, elapsed)
     print("\n" + summary_text(results))
     passed = all(r.passed for r in results)
     print(f"\n{sum(r.passed for r in results)} of {len(results)} steps passed in {elapsed:.1f} s; "

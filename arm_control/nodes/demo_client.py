@@ -18,41 +18,32 @@ from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from arm_kinematics.nodes.conversions import transform_from_pose, vector_from_wrench
+from arm_control.nodes.demo_data import CONTROLLER, TOPICS, Recording
 from arm_kinematics.nodes.ros_common import RELIABLE
 
-CONTROLLER = "/arm_controller"
 # The topics whose every message the demo counts, to compare with what the bag holds.
-COUNTED = ("/joint_states", "/ft_sensor/wrench", "/tool_pose", f"{CONTROLLER}/controller_state")
-
-
-def seconds(stamp):
-    return stamp.sec + stamp.nanosec * 1e-9
+COUNTED = tuple(TOPICS)
 
 
 class DemoError(RuntimeError):
     """A step could not run (a node died, an interface did not answer): the demo stops."""
 
 
-class DemoClient:
+class DemoClient(Recording):
     def __init__(self, domain_id, alive, progress):
+        super().__init__()
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node("arm_demo", context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.alive, self.progress = alive, progress   # alive() -> "" or why the suite is down
-        self.states = []            # (t, q, qd)
-        self.wrenches = {}          # stamp (ns) -> wrench_T [f; n] (tool on environment, in {T})
-        self.tool_poses = {}        # stamp (ns) -> ^B_T T
         self.last_state_msg = None
-        self.controller_states = []
-        self.stamps = {topic: set() for topic in COUNTED}   # stamps (ns) received per topic
         n = self.node
         n.create_subscription(JointState, "/joint_states", self.on_state, RELIABLE)
-        n.create_subscription(WrenchStamped, "/ft_sensor/wrench", self.on_wrench, RELIABLE)
-        n.create_subscription(PoseStamped, "/tool_pose", self.on_tool_pose, RELIABLE)
-        n.create_subscription(ControllerState, f"{CONTROLLER}/controller_state", self.on_controller_state,
+        n.create_subscription(WrenchStamped, "/ft_sensor/wrench", self.add_wrench, RELIABLE)
+        n.create_subscription(PoseStamped, "/tool_pose", self.add_tool_pose, RELIABLE)
+        n.create_subscription(ControllerState, f"{CONTROLLER}/controller_state", self.add_controller_state,
                               1000)
         self.cartesian_target = n.create_publisher(PoseStamped, f"{CONTROLLER}/cartesian_target", 10)
         self.wrench_target = n.create_publisher(WrenchStamped, f"{CONTROLLER}/wrench_target", 10)
@@ -66,46 +57,9 @@ class DemoClient:
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
 
-    # ---- what arrives ---------------------------------------------------------------------
-    def _count(self, topic, stamp):
-        self.stamps[topic].add(stamp.sec * 1_000_000_000 + stamp.nanosec)
-
     def on_state(self, msg):
-        self._count("/joint_states", msg.header.stamp)
         self.last_state_msg = msg
-        self.states.append((seconds(msg.header.stamp), np.array(msg.position), np.array(msg.velocity)))
-
-    def on_wrench(self, msg):
-        self._count("/ft_sensor/wrench", msg.header.stamp)
-        s = msg.header.stamp
-        self.wrenches[s.sec * 1_000_000_000 + s.nanosec] = vector_from_wrench(msg.wrench)
-
-    def on_tool_pose(self, msg):
-        self._count("/tool_pose", msg.header.stamp)
-        s = msg.header.stamp
-        self.tool_poses[s.sec * 1_000_000_000 + s.nanosec] = transform_from_pose(msg.pose)
-
-    def on_controller_state(self, msg):
-        self._count(f"{CONTROLLER}/controller_state", msg.header.stamp)
-        self.controller_states.append(msg)
-
-    @property
-    def now(self):
-        """Simulated time of the latest /joint_states (s)."""
-        return self.states[-1][0] if self.states else 0.0
-
-    @property
-    def q(self):
-        return self.states[-1][1]
-
-    def between(self, records, t0, t1, key=lambda r: r[0]):
-        return [r for r in records if t0 - 1e-9 <= key(r) <= t1 + 1e-9]
-
-    def wrench_at(self, t):
-        return self.wrenches.get(int(round(t * 1e9)))
-
-    def tool_pose_at(self, t):
-        return self.tool_poses.get(int(round(t * 1e9)))
+        self.add_state(msg)
 
     # ---- waiting --------------------------------------------------------------------------
     def spin_until(self, predicate, timeout, what):

@@ -22,22 +22,26 @@ PUSH = [0.0, 0.0, -FORCE_SETPOINT, 0.0, 0.0, 0.0]   # tool on plane, in {C}: dow
 SETTLE = 0.3                        # s of simulated time after a motion ends, before measuring
 
 
-def pushes(run, t0, t1):
+def pushes(run, data, t0, t1):
     """(t, push along −normal) for every state in [t0, t1] that has its wrench."""
-    demo, n = run.demo, run.script.plane_normal
+    n = run.script.plane_normal
     out = []
-    for t, q, _ in demo.between(demo.states, t0, t1):
-        w = demo.wrench_at(t)
+    for t, q, _ in data.between(data.states, t0, t1):
+        w = data.wrench_at(t)
         if w is not None:
             out.append((t, -float(n @ (run.model.fk(q)[:3, :3] @ w[:3]))))
     return np.array(out).reshape(-1, 2)
 
 
-def record_force(run, t0, t1, setpoint):
-    f = pushes(run, t0, t1)
-    run.record.setdefault("force", []).append((Series(f[:, 0], f[:, 1]),
-                                               Series(f[:, 0], np.full(len(f), setpoint))))
+def record_force(run, data, key, t0, t1, setpoint):
+    f = pushes(run, data, t0, t1)
+    run.record.setdefault("force", {})[key] = (Series(f[:, 0], f[:, 1]),
+                                               Series(f[:, 0], np.full(len(f), setpoint)))
     return f
+
+
+def mean_or_nan(values):
+    return float(np.mean(values)) if len(values) else float("nan")
 
 
 def wait_for_reference(run, T_goal, what, timeout=120.0):
@@ -45,6 +49,7 @@ def wait_for_reference(run, T_goal, what, timeout=120.0):
     demo = run.demo
 
     def arrived():
+        demo.progress.update(demo.now - t0)
         p = demo.controller_states[-1].tool_pose_reference.position if demo.controller_states else None
         return p is not None and np.linalg.norm(np.array([p.x, p.y, p.z]) - T_goal[:3, 3]) < 1e-6
     t0 = demo.now
@@ -55,9 +60,8 @@ def wait_for_reference(run, T_goal, what, timeout=120.0):
     return t0, demo.now
 
 
-def tool_positions(run, t0, t1):
-    demo = run.demo
-    return np.array([run.model.fk(q)[:3, 3] for _, q, _ in demo.between(demo.states, t0, t1)])
+def tool_positions(run, data, t0, t1):
+    return np.array([run.model.fk(q)[:3, 3] for _, q, _ in data.between(data.states, t0, t1)]).reshape(-1, 3)
 
 
 def step_line(run):
@@ -66,13 +70,18 @@ def step_line(run):
     a, T_end = run.model.fk(demo.q)[:3, 3], run.script.lifted(0.01)
     demo.publish_pose_target(T_end)
     t0, t1 = wait_for_reference(run, T_end, "Cartesian line")
-    points = tool_positions(run, t0, t1)
-    run.record["lines"] = [(a, T_end[:3, 3])]
-    figures = {"length": (float(np.linalg.norm(T_end[:3, 3] - a)), "m"),
-               "max deviation": (line_deviation(points, a, T_end[:3, 3]), "m"),
-               "final error": (float(np.linalg.norm(points[-1] - T_end[:3, 3])), "m"),
-               "duration": (t1 - t0 - SETTLE, "s")}
-    return judge("Cartesian straight line (~/cartesian_target)", "line", figures)
+    b = T_end[:3, 3]
+
+    def finish(data):
+        points = tool_positions(run, data, t0, t1)
+        run.record.setdefault("lines", {})["line"] = (a, b)
+        deviation, final = ((line_deviation(points, a, b), float(np.linalg.norm(points[-1] - b)))
+                            if len(points) else (float("nan"), float("nan")))
+        figures = {"length": (float(np.linalg.norm(b - a)), "m"), "max deviation": (deviation, "m"),
+                   "final error": (final, "m"),
+                   "duration": (t1 - t0 - SETTLE, "s")}
+        return judge("Cartesian straight line (~/cartesian_target)", "line", figures)
+    return finish
 
 
 def step_compliance(run):
@@ -80,19 +89,22 @@ def step_compliance(run):
     is the stiffness in series with the plane's."""
     demo, script = run.demo, run.script
     demo.set_mode("compliance")
-    T_press = script.lifted(-COMPLIANCE_PRESS)
-    q_press = ik_nearest(run, T_press, demo.q)
+    q_press = ik_nearest(run, script.lifted(-COMPLIANCE_PRESS), demo.q)
     t0 = demo.now
-    step = execute(run, "compliance", plan(run, [q_press], "ruckig", velocity_scaling=0.1))
+    motion = execute(run, "compliance", plan(run, [q_press], "ruckig", velocity_scaling=0.1))
     demo.wait_sim(0.5, "compliance: settling in contact")
+    t1 = demo.now
     expected = compliance_force(COMPLIANCE_STIFFNESS_Z, PLANE_STIFFNESS, COMPLIANCE_PRESS)
-    f = record_force(run, t0, demo.now, expected)
-    steady = f[f[:, 0] >= demo.now - 0.2, 1]
-    figures = {"stiffness": (COMPLIANCE_STIFFNESS_Z, "N/m"), "expected force": (expected, "N"),
-               "steady force": (float(steady.mean()), "N"),
-               "force error": (float(abs(steady.mean() - expected)), "N")}
-    action = step.detail if "action error" in step.detail else ""
-    return judge("compliance against the plane", "compliance", figures, action)
+
+    def finish(data):
+        f = record_force(run, data, "compliance", t0, t1, expected)
+        steady = mean_or_nan(f[f[:, 0] >= t1 - 0.2, 1])
+        figures = {"stiffness": (COMPLIANCE_STIFFNESS_Z, "N/m"), "expected force": (expected, "N"),
+                   "steady force": (steady, "N"), "force error": (abs(steady - expected), "N")}
+        action = motion(data).detail
+        return judge("compliance against the plane", "compliance", figures,
+                     action if "action error" in action else "")
+    return finish
 
 
 def step_force(run):
@@ -101,12 +113,16 @@ def step_force(run):
     t0 = demo.now
     demo.publish_wrench_target(PUSH)
     demo.wait_sim(1.5, f"force regulation to {FORCE_SETPOINT:g} N")
-    f = record_force(run, t0, demo.now, FORCE_SETPOINT)
-    steady = f[f[:, 0] >= demo.now - 0.3, 1]
-    figures = {"set-point": (FORCE_SETPOINT, "N"), "steady force": (float(steady.mean()), "N"),
-               "force error": (float(abs(steady.mean() - FORCE_SETPOINT)), "N"),
-               "ripple": (float(steady.std()), "N")}
-    return judge("force regulation (~/wrench_target)", "force", figures)
+    t1 = demo.now
+
+    def finish(data):
+        f = record_force(run, data, "force", t0, t1, FORCE_SETPOINT)
+        steady = f[f[:, 0] >= t1 - 0.3, 1]
+        figures = {"set-point": (FORCE_SETPOINT, "N"), "steady force": (mean_or_nan(steady), "N"),
+                   "force error": (abs(mean_or_nan(steady) - FORCE_SETPOINT), "N"),
+                   "ripple": (float(steady.std()) if len(steady) else float("nan"), "N")}
+        return judge("force regulation (~/wrench_target)", "force", figures)
+    return finish
 
 
 def step_hybrid(run, distance=0.04):
@@ -121,18 +137,20 @@ def step_hybrid(run, distance=0.04):
     T_end[:3, 3] += [distance, 0.0, 0.0]
     demo.publish_pose_target(T_end)
     t_slide, t1 = wait_for_reference(run, T_end, "hybrid slide")
-    f = record_force(run, t0, t1, FORCE_SETPOINT)
-    sliding = f[f[:, 0] >= t_slide, 1]
     n = run.script.plane_normal
-    offset = tool_positions(run, t1, t1)[-1] - T_end[:3, 3]
-    in_plane = offset - (offset @ n) * n
-    run.record.setdefault("lines", []).append((T_start[:3, 3], T_end[:3, 3]))
-    figures = {"slide": (distance, "m"),
-               "force RMS error": (float(np.sqrt(np.mean((sliding - FORCE_SETPOINT) ** 2))), "N"),
-               "force range": (f"{sliding.min():.2f}…{sliding.max():.2f}", "N"),
-               "final error": (float(np.linalg.norm(in_plane)), "m")}
-    return judge("hybrid slide along the plane", "hybrid", figures)
+
+    def finish(data):
+        f = record_force(run, data, "hybrid", t0, t1, FORCE_SETPOINT)
+        sliding = f[f[:, 0] >= t_slide, 1]
+        end = tool_positions(run, data, t1, t1)
+        offset = (end[-1] if len(end) else np.full(3, np.nan)) - T_end[:3, 3]
+        run.record.setdefault("lines", {})["slide"] = (T_start[:3, 3], T_end[:3, 3])
+        rms = float(np.sqrt(np.mean((sliding - FORCE_SETPOINT) ** 2))) if len(sliding) else float("nan")
+        span = f"{sliding.min():.2f}…{sliding.max():.2f}" if len(sliding) else "none"
+        figures = {"slide": (distance, "m"), "force RMS error": (rms, "N"), "force range": (span, "N"),
+                   "final error": (float(np.linalg.norm(offset - (offset @ n) * n)), "m")}
+        return judge("hybrid slide along the plane", "hybrid", figures)
+    return finish
 
 
 CONTACT_STEPS = (step_line, step_compliance, step_force, step_hybrid)
-

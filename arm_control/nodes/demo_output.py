@@ -3,7 +3,6 @@ summary.json (the figures, for scripts and the test) and report.md."""
 import json
 import os
 import platform
-import struct
 
 import numpy as np
 
@@ -19,33 +18,25 @@ from arm_control.demo_report import (
     plot_tool_path,
     summary_text,
 )
-from arm_control.demo_script import THRESHOLDS
+from arm_control.nodes.demo_data import Recording
 from arm_control.nodes.demo_steps import judge
-
-
-def header_stamp_ns(data):
-    """header.stamp of a serialized message whose first field is a std_msgs/Header (CDR)."""
-    sec, nanosec = struct.unpack_from("<iI" if data[1] == 1 else ">iI", data, 4)
-    return sec * 1_000_000_000 + nanosec
 
 
 def bag_step(bag, received):
     """The bag, read back: every message the demo received on the counted topics (after the
-    recorder had subscribed) must be in it, by stamp."""
+    recorder had subscribed) must be in it, by stamp. (StepResult, the bag's Recording | None)."""
     try:
         with BagReader(bag) as reader:
             counts = {topic: ch.message_count for topic, ch in reader.channels.items()}
-            in_bag = {topic: set() for topic in received}
-            for topic, data, _, _ in reader.messages(topics=list(received)):
-                in_bag[topic].add(header_stamp_ns(data))
+        recording = Recording.from_bag(bag)
     except BagError as e:
-        return StepResult("bag (bag_recorder)", False, {}, str(e))
-    lost = {topic: len(stamps - in_bag[topic]) for topic, stamps in received.items()}
+        return StepResult("bag (bag_recorder)", False, {}, str(e)), None
+    lost = {topic: len(stamps - recording.stamps[topic]) for topic, stamps in received.items()}
     figures = {"messages recorded": (sum(counts.values()), ""), "topics": (len(counts), ""),
                **{f"recorded {topic}": (counts.get(topic, 0), "") for topic in received},
                "checked": (sum(len(s) for s in received.values()), ""), "lost": (sum(lost.values()), "")}
     detail = ", ".join(f"{topic}: {n} lost" for topic, n in lost.items() if n)
-    return judge("bag (bag_recorder)", "bag", figures, detail)
+    return judge("bag (bag_recorder)", "bag", figures, detail), recording
 
 
 def _joined(parts, key):
@@ -53,7 +44,7 @@ def _joined(parts, key):
     return Series(np.concatenate([p.t for p in parts]), np.concatenate([p.values for p in parts]))
 
 
-def write_plots(out, record, demo, model, script):
+def write_plots(out, record, data, model, script):
     """PNG plots of what the run recorded; {file: caption} of those written."""
     plots = {}
     moves = [record.get("exact"), record.get("via")]
@@ -62,17 +53,14 @@ def write_plots(out, record, demo, model, script):
                             _joined(moves, "reference"), _joined(moves, "measured"),
                             "Ruckig move and LSPB via path, computed torque")
         plots["joint_tracking.png"] = "Joint tracking (Ruckig move, then the LSPB via path)"
-    if demo is not None and demo.tool_poses:
-        stamps = sorted(demo.tool_poses)
-        xyz = np.array([demo.tool_poses[s][:3, 3] for s in stamps])
-        plot_tool_path(os.path.join(out, "tool_path.png"), Series(np.array(stamps) * 1e-9, xyz),
-                       script.plane_point, script.plane_normal, record.get("lines", ()))
+    if data is not None and data.tool_poses:
+        plot_tool_path(os.path.join(out, "tool_path.png"), Series(*data.tool_path()),
+                       script.plane_point, script.plane_normal, list(record.get("lines", {}).values()))
         plots["tool_path.png"] = "Tool path in {B} with the contact plane (dashed: straight-line targets)"
     if record.get("force"):
-        measured = Series(np.concatenate([m.t for m, _ in record["force"]]),
-                          np.concatenate([m.values for m, _ in record["force"]]))
-        setpoint = Series(np.concatenate([s.t for _, s in record["force"]]),
-                          np.concatenate([s.values for _, s in record["force"]]))
+        pieces = list(record["force"].values())
+        measured, setpoint = (Series(np.concatenate([p[i].t for p in pieces]),
+                                     np.concatenate([p[i].values for p in pieces])) for i in (0, 1))
         plot_force(os.path.join(out, "contact_force.png"), measured, setpoint,
                    "push on the plane: compliance (expected), force regulation, hybrid slide")
         plots["contact_force.png"] = "Contact force against its set-point"
@@ -85,14 +73,14 @@ def write_plots(out, record, demo, model, script):
     return plots
 
 
-def write_outputs(out, record, results, demo, model, script, args, elapsed):
-    plots = write_plots(out, record, demo, model, script)
+def write_outputs(out, record, results, data, model, script, args, elapsed):
+    plots = write_plots(out, record, data, model, script)
     with open(os.path.join(out, "summary.txt"), "w", encoding="utf-8") as f:
         f.write(summary_text(results) + "\n")
     with open(os.path.join(out, "summary.json"), "w", encoding="utf-8") as f:
         json.dump({"passed": all(r.passed for r in results), "elapsed_s": elapsed,
                    "time_mode": args.time_mode, "robot": model.name, "plots": list(plots),
-                   "steps": [{"title": r.title, "passed": r.passed, "detail": r.detail,
+                   "steps": [{**{k: getattr(r, k) for k in ("title", "passed", "detail", "threshold")},
                               "figures": {k: [_plain(v), u] for k, (v, u) in r.figures.items()}}
                              for r in results]}, f, indent=1)
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
@@ -100,9 +88,7 @@ def write_outputs(out, record, results, demo, model, script, args, elapsed):
                ("run time", f"{elapsed:.1f} s (wall, bring-up to shutdown)"),
                ("bag", "`bag/` (MCAP, rosbag2 layout: `arm-bag info bag`)"),
                ("parameters", "`params.yaml` (sim_driver, arm_controller)"),
-               ("machine", f"{platform.node()}, {os.cpu_count()} cores, load {load}"),
-               ("thresholds", "; ".join(f"{kind}: {', '.join(t.text() for t in ts)}"
-                                        for kind, ts in THRESHOLDS.items()))]
+               ("machine", f"{platform.node()}, {os.cpu_count()} cores, load {load}")]
     with open(os.path.join(out, "report.md"), "w", encoding="utf-8") as f:
         f.write(markdown_report("arm_suite demo", results, plots, context))
 

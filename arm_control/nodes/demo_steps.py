@@ -1,6 +1,7 @@
 """The free-space steps of `./arm demo`: FK, IK, a Ruckig move and an LSPB via path executed by
-computed torque. Each step returns a StepResult judged against its thresholds
-(arm_control.demo_script.THRESHOLDS); what the plots need goes into `run.record`."""
+computed torque. A step runs its motion live and returns `finish(data)`: the StepResult judged
+against its thresholds (arm_control.demo_script.THRESHOLDS) from a Recording (the live one for
+the progress line, the bag's for the summary); what the plots need goes into `run.record`."""
 import time
 
 import numpy as np
@@ -12,7 +13,8 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 
 from arm_control.demo_report import Series, StepResult
 from arm_control.demo_script import LOCKSTEP_PERIOD, THRESHOLDS, tracking_figures
-from arm_control.nodes.demo_client import DemoError, seconds
+from arm_control.nodes.demo_client import DemoError
+from arm_control.nodes.demo_data import seconds
 from arm_kinematics.ik.goals import pose_errors
 from arm_kinematics.nodes.conversions import pose_from_transform, transform_from_pose
 
@@ -22,7 +24,7 @@ def judge(title, kind, figures, detail=""):
     failed = [t.text() for t in THRESHOLDS[kind] if not t.holds(figures[t.name][0])]
     if failed:
         detail = "; ".join(filter(None, [detail, "failed: " + ", ".join(failed)]))
-    return StepResult(title, not failed, figures, detail)
+    return StepResult(title, not failed, figures, detail, ", ".join(t.text() for t in THRESHOLDS[kind]))
 
 
 def step_fk(run):
@@ -96,23 +98,30 @@ def plan(run, waypoints, method, velocity_scaling=0.6):
 
 def execute(run, title, response, record_key=None):
     """Run a planned trajectory through ~/follow_joint_trajectory; figures from ~/controller_state."""
-    demo = run.demo
-    result, t0, t1 = demo.follow(response.trajectory, title)
-    states = demo.between(demo.controller_states, t0, t1, key=lambda s: seconds(s.header.stamp))
-    errors = np.array([s.error.positions for s in states])
-    rms, worst = tracking_figures(errors)
-    if record_key:
-        t = np.array([seconds(s.header.stamp) for s in states])
-        run.record[record_key] = {
-            "reference": Series(t, np.array([s.reference.positions for s in states])),
-            "measured": Series(t, np.array([s.feedback.positions for s in states])),
-            "error": Series(t - t0, errors)}
-    figures = {"duration": (response.duration, "s"), "planning": (response.planning_time * 1e3, "ms"),
-               "tracking RMS": (rms, "rad"), "tracking max": (worst, "rad"), "cycles": (len(states), "")}
-    detail = "" if result.error_code == 0 else f"action error {result.error_code}: {result.error_string}"
-    step = judge(title, "joint", figures, detail)
-    step.passed = step.passed and result.error_code == 0
-    return step
+    result, t_sent, t_done = run.demo.follow(response.trajectory, title)
+
+    def finish(data):
+        states = data.controller_states_between(t_sent, t_done)
+        # From the first cycle that follows the goal (its reference moves): the hold before is no
+        # part of the move, and the runs with and without model error line up in the plot.
+        moving = [k for k, s in enumerate(states) if np.any(np.abs(s.reference.velocities) > 1e-12)]
+        states = states[moving[0]:] if moving else states
+        t0 = seconds(states[0].header.stamp) if states else t_sent
+        errors = np.array([s.error.positions for s in states])
+        rms, worst = tracking_figures(errors)
+        if record_key and states:
+            t = np.array([seconds(s.header.stamp) for s in states])
+            run.record[record_key] = {
+                "reference": Series(t, np.array([s.reference.positions for s in states])),
+                "measured": Series(t, np.array([s.feedback.positions for s in states])),
+                "error": Series(t - t0, errors)}
+        figures = {"duration": (response.duration, "s"), "planning": (response.planning_time * 1e3, "ms"),
+                   "tracking RMS": (rms, "rad"), "tracking max": (worst, "rad"), "cycles": (len(states), "")}
+        detail = "" if result.error_code == 0 else f"action error {result.error_code}: {result.error_string}"
+        step = judge(title, "joint", figures, detail)
+        step.passed = step.passed and result.error_code == 0
+        return step
+    return finish
 
 
 def step_ruckig(run, title="Ruckig move, computed torque", key="exact"):
