@@ -24,7 +24,7 @@ from arm_control.bag.playback import PlaybackClock
 from arm_control.bag.reader import BagReader
 from arm_control.bag.writer_process import set_realtime_priority
 from arm_control.nodes.bag_common import compatible_qos, message_class
-from arm_kinematics.nodes.ros_common import declare, run_node
+from arm_kinematics.nodes.ros_common import Parameter, declare_parameters, run_node
 
 
 def parse_remaps(entries):
@@ -37,29 +37,47 @@ def parse_remaps(entries):
     return remaps
 
 
+PARAMETERS = (
+    Parameter("bag", "", "Bag directory or .mcap file to play", read_only=True),
+    Parameter("rate", 1.0, "Playback speed factor", "", 0.001, 1000.0, read_only=True),
+    Parameter("loop", False, "Start again at the end", read_only=True),
+    Parameter("clock", False, "Publish /clock with the bag time", read_only=True),
+    Parameter("clock_rate", 100.0, "Rate of /clock", "Hz", 1.0, 1000.0, read_only=True),
+    Parameter("topics", [""], "Topics to play; [''] = all", read_only=True),
+    Parameter("remap", [""], "Topic renames '/from:=/to'", read_only=True),
+    Parameter("start_offset", 0.0, "Start this far into the bag", "s", 0.0, 1e9, read_only=True),
+    Parameter("delay", 0.0,
+              "Wait this long after start-up before playing (lets subscribers match)",
+              "s", 0.0, 3600.0, read_only=True),
+    Parameter("start_paused", False, "Start paused (use ~/resume or ~/step)", read_only=True),
+    Parameter("progress_period", 1.0, "Progress line period; 0 = none", "s", 0.0, 3600.0, read_only=True),
+    Parameter("realtime_priority", 0,
+              "SCHED_FIFO priority of the publishing thread (needs CAP_SYS_NICE); 0 = normal "
+              "scheduling",
+              "", 0, 99, read_only=True),
+    Parameter("timing_report", "",
+              "Write publish-time errors (JSON) to this file at the end; '' = no file",
+              read_only=True),
+)
+
+
 class BagPlayer(Node):
     def __init__(self):
         super().__init__("bag_player")
-        path = declare(self, "bag", "", "Bag directory or .mcap file to play", read_only=True)
-        self.rate = declare(self, "rate", 1.0, "Playback speed factor", "", 0.001, 1000.0, read_only=True)
-        self.loop = declare(self, "loop", False, "Start again at the end", read_only=True)
-        clock = declare(self, "clock", False, "Publish /clock with the bag time", read_only=True)
-        clock_rate = declare(self, "clock_rate", 100.0, "Rate of /clock", "Hz", 1.0, 1000.0, read_only=True)
-        topics = declare(self, "topics", [""], "Topics to play; [''] = all", read_only=True)
-        remaps = declare(self, "remap", [""], "Topic renames '/from:=/to'", read_only=True)
-        self.start_offset = declare(self, "start_offset", 0.0, "Start this far into the bag", "s",
-                                    0.0, 1e9, read_only=True)
-        self.delay = declare(self, "delay", 0.0, "Wait this long after start-up before playing "
-                             "(lets subscribers match)", "s", 0.0, 3600.0, read_only=True)
-        start_paused = declare(self, "start_paused", False, "Start paused (use ~/resume or ~/step)",
-                               read_only=True)
-        progress_period = declare(self, "progress_period", 1.0, "Progress line period; 0 = none",
-                                  "s", 0.0, 3600.0, read_only=True)
-        self.realtime_priority = declare(self, "realtime_priority", 0, "SCHED_FIFO priority of the "
-                                         "publishing thread (needs CAP_SYS_NICE); 0 = normal scheduling",
-                                         "", 0, 99, read_only=True)
-        self.timing_report = declare(self, "timing_report", "", "Write publish-time errors (JSON) "
-                                     "to this file at the end; '' = no file", read_only=True)
+        p = declare_parameters(self, PARAMETERS)
+        path = p.bag
+        self.rate = p.rate
+        self.loop = p.loop
+        clock = p.clock
+        clock_rate = p.clock_rate
+        topics = p.topics
+        remaps = p.remap
+        self.start_offset = p.start_offset
+        self.delay = p.delay
+        start_paused = p.start_paused
+        progress_period = p.progress_period
+        self.realtime_priority = p.realtime_priority
+        self.timing_report = p.timing_report
         if not path:
             raise ValueError("parameter 'bag' is required: a bag directory or an .mcap file")
         self.reader = BagReader(path)          # BagError names the file
@@ -209,7 +227,7 @@ class BagPlayer(Node):
 
 def main(args=None):
     try:
-        run_node(BagPlayer, args)
+        run_node(BagPlayer, args, PARAMETERS)
     except BagError as e:               # missing, truncated or foreign file
         print(f"[bag_player] cannot start: {e}", flush=True)
         raise SystemExit(2) from None

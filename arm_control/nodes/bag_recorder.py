@@ -19,39 +19,68 @@ from arm_control.bag.metadata import BagError
 from arm_control.bag.writer import COMPRESSION, BagWriter
 from arm_control.bag.writer_process import BagWriterProcess, set_realtime_priority
 from arm_control.nodes.bag_common import compatible_qos, message_class, offered_qos
-from arm_kinematics.nodes.ros_common import declare, run_node
+from arm_kinematics.nodes.ros_common import Parameter, declare_parameters, run_node
 
 # Never recorded: they describe the graph, not the robot (as rosbag2 excludes /rosout... by
 # default only with --exclude; here they would double every run's size for nothing).
 DEFAULT_EXCLUDE = r"^/(rosout|parameter_events)$"
 
 
+PARAMETERS = (
+    Parameter("output", "",
+              "Bag directory to create (must not exist); empty = bag_<UTC date-time> in the "
+              "working directory",
+              read_only=True),
+    Parameter("topics", [""],
+              "Topics to record; [''] = every topic, also those appearing later",
+              read_only=True),
+    Parameter("exclude", DEFAULT_EXCLUDE,
+              "Regular expression of topics not to record ('' = none)",
+              read_only=True),
+    Parameter("compression", "none",
+              "Chunk compression of the MCAP file",
+              choices=tuple(COMPRESSION), read_only=True),
+    Parameter("max_bag_size", 0,
+              "Start a new file after this size; 0 = never",
+              "bytes", 0, 2**62, read_only=True),
+    Parameter("max_bag_duration", 0.0,
+              "Start a new file after this much recorded time; 0 = never",
+              "s", 0.0, 1e9, read_only=True),
+    Parameter("discovery_period", 0.5,
+              "How often new topics are looked for",
+              "s", 0.01, 60.0, read_only=True),
+    Parameter("progress_period", 1.0, "Progress line period; 0 = none", "s", 0.0, 3600.0, read_only=True),
+    Parameter("drain", True,
+              "Take every queued message of a topic per wake-up (fewer executor round trips at "
+              "high rates)",
+              read_only=True),
+    Parameter("writer_process", True,
+              "Write the bag in a child process (the MCAP writer then runs on another core)",
+              read_only=True),
+    Parameter("realtime_priority", 0,
+              "SCHED_FIFO priority of the recorder and its writer process (needs CAP_SYS_NICE);"
+              " 0 = normal scheduling",
+              "", 0, 99, read_only=True),
+)
+
+
 class BagRecorder(Node):
+    exit_code = 0       # 1 once recording failed after start-up
+
     def __init__(self):
         super().__init__("bag_recorder")
-        output = declare(self, "output", "", "Bag directory to create (must not exist); empty = "
-                         "bag_<UTC date-time> in the working directory", read_only=True)
-        topics = declare(self, "topics", [""], "Topics to record; [''] = every topic, also those "
-                         "appearing later", read_only=True)
-        exclude = declare(self, "exclude", DEFAULT_EXCLUDE, "Regular expression of topics not to "
-                          "record ('' = none)", read_only=True)
-        compression = declare(self, "compression", "none", "Chunk compression of the MCAP file",
-                              choices=tuple(COMPRESSION), read_only=True)
-        max_size = declare(self, "max_bag_size", 0, "Start a new file after this size; 0 = never",
-                           "bytes", 0, 2**62, read_only=True)
-        max_duration = declare(self, "max_bag_duration", 0.0, "Start a new file after this much "
-                               "recorded time; 0 = never", "s", 0.0, 1e9, read_only=True)
-        self.discovery_period = declare(self, "discovery_period", 0.5, "How often new topics are "
-                                        "looked for", "s", 0.01, 60.0, read_only=True)
-        progress_period = declare(self, "progress_period", 1.0, "Progress line period; 0 = none",
-                                  "s", 0.0, 3600.0, read_only=True)
-        self.drain = declare(self, "drain", True, "Take every queued message of a topic per wake-up "
-                             "(fewer executor round trips at high rates)", read_only=True)
-        in_child = declare(self, "writer_process", True, "Write the bag in a child process (the "
-                             "MCAP writer then runs on another core)", read_only=True)
-        priority = declare(self, "realtime_priority", 0, "SCHED_FIFO priority of the recorder and its "
-                           "writer process (needs CAP_SYS_NICE); 0 = normal scheduling", "", 0, 99,
-                           read_only=True)
+        p = declare_parameters(self, PARAMETERS)
+        output = p.output
+        topics = p.topics
+        exclude = p.exclude
+        compression = p.compression
+        max_size = p.max_bag_size
+        max_duration = p.max_bag_duration
+        self.discovery_period = p.discovery_period
+        progress_period = p.progress_period
+        self.drain = p.drain
+        in_child = p.writer_process
+        priority = p.realtime_priority
         self.wanted = {t for t in topics if t}
         try:
             self.exclude = re.compile(exclude) if exclude else None
@@ -74,7 +103,7 @@ class BagRecorder(Node):
         self.create_service(Trigger, "~/stop", self.on_stop)
         self.create_timer(self.discovery_period, self.discover)
         # batches to the writer process and chunks to disk, also when the topics go quiet
-        self.create_timer(0.02, self.writer.flush_if_due)
+        self.create_timer(0.02, self.flush)
         if progress_period > 0:
             self.create_timer(progress_period, self.progress)
         self.get_logger().info(f"recording to {self.writer.directory} "
@@ -126,17 +155,35 @@ class BagRecorder(Node):
         def on_message(data, info):
             if self.stopped:
                 return
-            write(topic, data, info["received_timestamp"], info["source_timestamp"])
-            if self.drain:
-                handle, msg_type = holder[0].handle, holder[0].msg_type
-                while True:
-                    with handle:
-                        taken = handle.take_message(msg_type, True)
-                    if taken is None:
-                        return
-                    data, info = taken
-                    write(topic, data, info["received_timestamp"], info["source_timestamp"])
+            try:
+                write(topic, data, info["received_timestamp"], info["source_timestamp"])
+                if self.drain:
+                    handle, msg_type = holder[0].handle, holder[0].msg_type
+                    while True:
+                        with handle:
+                            taken = handle.take_message(msg_type, True)
+                        if taken is None:
+                            return
+                        data, info = taken
+                        write(topic, data, info["received_timestamp"], info["source_timestamp"])
+            except (BagError, OSError) as e:
+                self.fail(e)
         return on_message
+
+    def flush(self):
+        try:
+            self.writer.flush_if_due()
+        except (BagError, OSError) as e:
+            self.fail(e)
+
+    def fail(self, error):
+        """The bag cannot be written any more (writer process gone, disk full): say so, end."""
+        if self.stopped:
+            return
+        self.stopped = True
+        BagRecorder.exit_code = 1
+        self.get_logger().error(f"recording stopped: {error}")
+        rclpy.try_shutdown(context=self.context)
 
     # ---- progress and stopping ----------------------------------------------------------------
     def progress(self):
@@ -151,7 +198,7 @@ class BagRecorder(Node):
     def finish(self):
         """Close the bag once: complete, indexed file and metadata.yaml."""
         if self.stopped:
-            return
+            return      # done already, or failed (then fail() said why)
         self.stopped = True
         for sub in self.subscriptions_by_topic.values():
             self.destroy_subscription(sub)
@@ -175,10 +222,12 @@ class BagRecorder(Node):
 
 def main(args=None):
     try:
-        run_node(BagRecorder, args)
+        run_node(BagRecorder, args, PARAMETERS)
     except BagError as e:               # output exists or cannot be created
         print(f"[bag_recorder] cannot start: {e}", flush=True)
         raise SystemExit(2) from None
+    if BagRecorder.exit_code:
+        raise SystemExit(BagRecorder.exit_code)
 
 
 if __name__ == "__main__":

@@ -1,13 +1,16 @@
 """solve_ik: one entry point for inverse kinematics (F14), closed form where the arm allows.
 
 ``solver="auto"`` uses a closed form when the model has one — Pieper's (F15, F16) for six
-joints with a spherical wrist, the planar 3R solution for three parallel axes — and the
-numeric Levenberg–Marquardt solver otherwise. Closed-form candidates are moved into the joint
-limits by ±2π where possible (others are dropped), checked by FK (Pinocchio, the independent
-chain of :mod:`arm_kinematics.pinocchio_model`) against both tolerances, and ranked by
-distance to the seed (Euclidean in joint space, 1 rad counted as 1 m; see
+joints with a spherical wrist, subproblem decomposition (:mod:`arm_kinematics.ik.parallel`)
+for six revolute joints with axes 2-3-4 or 3-4-5 parallel (the UR family), the planar 3R
+solution for three parallel axes — and the numeric Levenberg–Marquardt solver otherwise.
+Closed-form candidates are moved into the joint limits by ±2π where possible (others are
+dropped), checked by FK (Pinocchio, the independent chain of
+:mod:`arm_kinematics.pinocchio_model`) against both tolerances, and ranked by distance to the
+seed (Euclidean in joint space, 1 rad counted as 1 m; see
 :func:`arm_kinematics.ik.chain.seed_distance`). "No solution" is a status, never an exception;
-malformed input raises ValueError naming the argument.
+malformed input raises ValueError naming the argument. A goal outside the model's reach ball
+(:mod:`arm_kinematics.ik.reach`) is NO_IK_SOLUTION before any solver runs.
 """
 import math
 import threading
@@ -22,8 +25,10 @@ import numpy as np
 from arm_kinematics.ik.chain import JointLimits, seed_distance, unique_rows
 from arm_kinematics.ik.goals import check_transform, goal_in_base, pose_errors, tip_attachment
 from arm_kinematics.ik.numeric import backend_for, solve_numeric
+from arm_kinematics.ik.parallel import parallel_axes_solver
 from arm_kinematics.ik.pieper import pieper_solver
 from arm_kinematics.ik.planar import planar_3r_solver
+from arm_kinematics.ik.reach import beyond_reach, reach_ball
 from arm_kinematics.transforms import inverse_transform
 
 SOLVERS = ("auto", "analytic", "numeric")
@@ -47,7 +52,7 @@ class IKResult:
     solutions: every solution found, nearest the seed first (just [q] unless all_solutions).
     position_error (m), orientation_error (rad): of q; on failure of best_q, inf if none.
     best_q: on failure, the configuration that came closest (numeric only), else None.
-    solver_used: "pieper", "planar_3r" or "numeric". solve_time: s (steady clock).
+    solver_used: "pieper", "parallel_axes", "planar_3r" or "numeric". solve_time: s (steady clock).
     """
     success: bool
     status: str
@@ -74,6 +79,12 @@ class _ModelContext:
         else:
             self.closed_form, why_not = pieper_solver(model)
             self.closed_form_name = "pieper"
+            if self.closed_form is None:
+                self.closed_form, why_not_parallel = parallel_axes_solver(model)
+                if self.closed_form is not None:
+                    self.closed_form_name, why_not = "parallel_axes", None
+                else:
+                    why_not = f"{why_not}; {why_not_parallel}"
         self.why_not_closed_form = why_not
         self.backend = backend_for(model)
         self.limits = JointLimits(model.lower, model.upper, model.is_revolute)
@@ -84,6 +95,7 @@ class _ModelContext:
         self.mid_limits.setflags(write=False)          # shared default seed: never modified
         self.mid_limits_list = self.mid_limits.tolist()
         self.tips = {}
+        self.reach = {}     # tip → (centre, radius) of the ball it cannot leave
 
     def tip(self, model, tip):
         """(k, Pinocchio frame id, (^k_tip T)⁻¹ or None for I) of a tip; ValueError naming `tip`."""
@@ -92,6 +104,7 @@ class _ModelContext:
             k, k_tip_T = tip_attachment(model, tip)
             inverse = None if np.array_equal(k_tip_T, np.eye(4)) else inverse_transform(k_tip_T)
             entry = self.tips[tip] = (k, self.backend.frame_id(tip), inverse)
+            self.reach[tip] = reach_ball(model, k, k_tip_T)
         return entry
 
 
@@ -142,8 +155,10 @@ def solve_ik(model, T_goal, seed=None, all_solutions=False, solver="auto", timeo
         ones found until the timeout or max_attempts).
     solver: "auto" (closed form if the model has one, else numeric), "analytic", "numeric".
     timeout: s, steady clock; bounds the numeric search (the closed form needs ~tens of µs
-        and ignores it). tip: the frame to place ("tool" {T}, "wrist" {W}, or any frame on
-        a link; a frame on link k < n moves joints 1..k only, numerically).
+        and ignores it), counted once the model's caches exist (a model's first call builds
+        them, outside the budget; solve_time includes it).
+    tip: the frame to place ("tool" {T}, "wrist" {W}, or any frame on a link; a frame on link
+        k < n moves joints 1..k only, numerically).
     position_tolerance (m, default 1e-5) and orientation_tolerance (rad, default 1e-5): the
         accepted errors ‖p − p_goal‖ and ∠(Rᵀ R_goal), as in the TRAC-IK benchmark.
     random_seed: seeds the numeric restarts (same value, same answer). max_attempts: cap on
@@ -170,6 +185,9 @@ def solve_ik(model, T_goal, seed=None, all_solutions=False, solver="auto", timeo
     if max_attempts is not None and (not isinstance(max_attempts, int) or max_attempts < 1):
         raise ValueError(f"max_attempts: must be a positive integer or None, got {max_attempts!r}")
     context = _context(model)
+    # the budget is the search's: building a model's caches on its first call (tens of ms:
+    # Pinocchio model, closed-form detection) must not eat it
+    search_start = time.perf_counter()
     if seed is None:
         seed = context.mid_limits
         seed_list = context.mid_limits_list
@@ -192,12 +210,21 @@ def solve_ik(model, T_goal, seed=None, all_solutions=False, solver="auto", timeo
         why = context.why_not_closed_form if closed_form is None else f"tip {tip!r} is not on the last link"
         raise ValueError(f"solver: 'analytic' is not available for {model.name}: {why}")
     tolerances = (position_tolerance, orientation_tolerance)
+    centre, radius = context.reach[tip]
+    distance = beyond_reach(centre, radius, B_G_T[:3, 3], position_tolerance)
+    if distance is not None:
+        name = context.closed_form_name if closed_form is not None and solver != "numeric" else "numeric"
+        return IKResult(False, NO_IK_SOLUTION, None, [], math.inf, math.inf, name,
+                        time.perf_counter() - start,
+                        f"the goal is out of reach: {distance:.4g} m from the base of joint 1, "
+                        f"the arm reaches at most {radius:.4g} m",
+                        details={"reach_radius": radius, "goal_distance": distance})
     if closed_form is not None and k == model.n and solver != "numeric":
         B_N_T = B_G_T if tip_k_T is None else B_G_T @ tip_k_T        # F14: the goal for {N}
         result = _closed_form(context, frame_id, B_G_T, B_N_T, seed, all_solutions, tolerances, seed_list)
     else:
         result = _numeric(model, context.backend, frame_id, B_G_T, seed, all_solutions, tolerances,
-                          start + timeout, random_seed, k, max_attempts)
+                          search_start + timeout, random_seed, k, max_attempts)
         if closed_form is None and solver == "auto":
             result.details["why_not_analytic"] = context.why_not_closed_form
     result.solve_time = time.perf_counter() - start
@@ -254,14 +281,16 @@ def _closed_form(context, frame_id, B_G_T, B_N_T, seed, all_solutions, tolerance
         return IKResult(False, NO_IK_SOLUTION, None, [], math.inf, math.inf, name, 0.0,
                         "the goal is out of reach (no closed-form candidate)")
     ranked, outside = context.limits.rank(candidates, seed_list)      # wrap_into_limits
-    solutions, errors = [], None
+    solutions, kept, errors = [], [], None
+    fk, (position_tolerance, orientation_tolerance) = backend.fk, tolerances
     for _, _, values in ranked:
-        q = np.array(values)
-        if all_solutions and any(np.max(np.abs(q - s)) <= CLOSED_FORM_DUPLICATE for s in solutions):
+        if all_solutions and any(_same(values, other) for other in kept):
             continue
-        e = pose_errors(backend.fk(q, frame_id), B_G_T)
-        if e[0] <= tolerances[0] and e[1] <= tolerances[1]:
+        q = np.array(values)
+        e = pose_errors(fk(q, frame_id), B_G_T)
+        if e[0] <= position_tolerance and e[1] <= orientation_tolerance:
             solutions.append(q)
+            kept.append(values)
             errors = errors or e
             if not all_solutions:
                 break
@@ -274,6 +303,17 @@ def _closed_form(context, frame_id, B_G_T, B_N_T, seed, all_solutions, tolerance
                         details=details)
     return IKResult(True, SUCCESS, solutions[0].copy(), solutions, errors[0], errors[1], name, 0.0,
                     f"{len(solutions)} solution(s)", details=details)
+
+
+def _same(a, b):
+    """Two closed-form solutions (lists of floats) within CLOSED_FORM_DUPLICATE in every joint.
+
+    Plain Python: for six floats this is ~10× faster than a numpy max-abs reduction.
+    """
+    for x, y in zip(a, b, strict=True):
+        if x - y > CLOSED_FORM_DUPLICATE or y - x > CLOSED_FORM_DUPLICATE:
+            return False
+    return True
 
 
 def _reaches(backend, frame_id, q, B_G_T, tolerances):
@@ -294,6 +334,11 @@ def _numeric(model, backend, frame_id, B_G_T, seed, all_solutions, tolerances, d
                    else f"no solution in {out['attempts']} descents")
         return IKResult(False, status, None, [], out["best_position_error"], out["best_orientation_error"],
                         "numeric", 0.0, message, best_q=out["best_q"], **counts)
+    if len(out["solutions"]) == 1:          # the usual answer: nothing to rank
+        q = out["solutions"][0]
+        ep, eo = out["errors"][0]
+        return IKResult(True, SUCCESS, q.copy(), [q.copy()], ep, eo, "numeric", 0.0, "1 solution(s)",
+                        **counts)
     Q = np.array(out["solutions"])
     Q = Q[unique_rows(Q, np.argsort(seed_distance(Q, seed), kind="stable"), NUMERIC_DUPLICATE)]
     ep, eo = pose_errors(backend.fk(Q[0], frame_id), B_G_T)
