@@ -47,7 +47,6 @@ class DemoClient(Recording):
                               1000)
         self.cartesian_target = n.create_publisher(PoseStamped, f"{CONTROLLER}/cartesian_target", 10)
         self.wrench_target = n.create_publisher(WrenchStamped, f"{CONTROLLER}/wrench_target", 10)
-        self.commands = n.create_publisher(JointState, "/joint_commands", RELIABLE)
         self.action = ActionClient(n, FollowJointTrajectory, f"{CONTROLLER}/follow_joint_trajectory")
         self.clients = {}
 
@@ -119,25 +118,8 @@ class DemoClient(Recording):
         if not r.success:
             raise DemoError(f"~/set_mode {mode} refused: {r.message}")
         # The loop takes the switch at its next cycle.
-        def switched():
-            return self.controller_states and self.controller_states[-1].mode == mode
-        for _ in range(5):
-            try:
-                return self.spin_until(switched, 3.0, f"mode {mode} in ~/controller_state")
-            except DemoError:
-                if self.alive():
-                    raise
-                self.nudge()
-        self.spin_until(switched, 30.0, f"mode {mode} in ~/controller_state")
-
-    def nudge(self):
-        """Work-around (arm_controller, lockstep): switched into a force mode, its first cycle may
-        come before /ft_sensor/wrench is matched; it then holds without a command and takes the
-        driver's repeated state as stale, so lockstep time stands still. One command with the last
-        effort advances the driver by one period; the controller answers the new state."""
-        last = self.controller_states[-1] if self.controller_states else None
-        if last is not None and last.output:
-            self.commands.publish(JointState(name=list(last.joint_names), effort=list(last.output)))
+        self.spin_until(lambda: self.controller_states and self.controller_states[-1].mode == mode, 30.0,
+                        f"mode {mode} in ~/controller_state")
 
     def trigger(self, name):
         return self.call(Trigger, name, Trigger.Request())
