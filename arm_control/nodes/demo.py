@@ -115,6 +115,15 @@ def run_steps(run, progress):
     return finishers
 
 
+def judged(finish, data):
+    """finish(data), or a failed step saying what was missing (a truncated run, say)."""
+    try:
+        return finish(data)
+    except (IndexError, KeyError, ValueError) as e:
+        return StepResult(getattr(finish, "__qualname__", "step").split(".")[0].removeprefix("step_"),
+                          False, {}, f"figures could not be computed: {e!r}")
+
+
 def main(argv=None):
     args = parse_args(sys.argv[1:] if argv is None else argv)
     started = time.monotonic()
@@ -135,7 +144,7 @@ def main(argv=None):
                   + (f" ({LOCKSTEP_PERIOD * 1e3:g} ms per cycle)" if args.time_mode == "lockstep" else "")
                   + f", ROS_DOMAIN_ID={domain} (localhost), output {out}")
     suite = Suite(robot, params_file, out, domain)
-    demo, run, finishers, results = None, None, [], []
+    demo, run, finishers, results, interrupted = None, None, [], [], False
     try:
         suite.start(os.path.join(out, "bag"))
         demo = DemoClient(domain, suite.problem, progress)
@@ -146,6 +155,8 @@ def main(argv=None):
         finishers = run_steps(run, progress)
     except DemoError as e:
         results.append(StepResult("bring-up", False, {}, str(e)))
+    except KeyboardInterrupt:
+        interrupted = True
     finally:
         suite.stop_controller()
         received = {}
@@ -155,9 +166,12 @@ def main(argv=None):
             received = {topic: set(stamps) for topic, stamps in demo.stamps.items()}
             demo.close()
         codes = suite.stop()
+    if interrupted:
+        print("arm demo: interrupted; every node stopped", file=sys.stderr)
+        return 130
     bag_result, recording = bag_step(os.path.join(out, "bag"), received)
     data = recording if recording is not None else demo
-    results += [finish(data) for finish in finishers] + [bag_result]
+    results += [judged(finish, data) for finish in finishers] + [bag_result]
     if any(codes.values()):
         results.append(StepResult("clean shutdown", False, {}, ", ".join(
             f"{name} exit {code}" for name, code in codes.items() if code)))

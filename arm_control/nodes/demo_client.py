@@ -1,9 +1,10 @@
 """The demo's ROS client: one rclpy node that watches the suite's topics and calls its interfaces.
 
-It keeps every /joint_states, /ft_sensor/wrench, /tool_pose and ~/controller_state it receives
-(by stamp, for the plots and the loss count against the bag) and waits in *simulated* time (the
-stamps of /joint_states: the driver's clock in lockstep), so the script is the same on a slow
-machine. Own executor and context: nothing global is left behind at shutdown.
+It keeps what it receives of /joint_states, /ft_sensor/wrench, /tool_pose and ~/controller_state
+(a Recording: the live progress lines, and the stamps checked against the bag) and waits in
+*simulated* time (the stamps of /joint_states: the driver's clock in lockstep), so the script is
+the same on a slow machine. Own context and executor, shut down in close(): nothing is left for
+rclpy's global executor to complain about at exit.
 """
 import time
 
