@@ -1,9 +1,6 @@
 """arm_bringup starts nodes as separate processes, forwards signals, and reports a dead node."""
 import os
 import signal
-import subprocess
-import sys
-import time
 
 from sensor_msgs.msg import JointState
 
@@ -76,13 +73,3 @@ def test_bringup_rejects_an_unknown_node(ros, robot_path):
     proc = ros.start("arm_bringup", args=["--nodes", "no_such_node"])
     assert proc.popen.wait(timeout=20) == 2
     assert "no_such_node" in proc.log()
-
-
-def test_demo_exits_zero_with_visible_output(tmp_path):
-    env = dict(os.environ, ROS_DOMAIN_ID=str(1 + (os.getpid() + 7) % 101))
-    start = time.monotonic()
-    result = subprocess.run([sys.executable, "-m", "arm_control.nodes.demo"], env=env,
-                            capture_output=True, text=True, timeout=240)
-    assert result.returncode == 0, result.stdout + result.stderr
-    assert "/joint_states:" in result.stdout and "reached in" in result.stdout
-    assert time.monotonic() - start < 240

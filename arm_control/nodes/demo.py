@@ -48,6 +48,7 @@ def step_mass_error(run):
     """The Ruckig move again, by a controller whose model has every mass +10 %."""
     demo = run.demo
     run.suite.stop_controller()
+    run.record["t_reset"] = demo.now          # the tool path plot ends here (the joints jump back)
     demo.trigger("/sim_driver/reset")        # joints back to the start of the first move
     count = len(demo.controller_states)
     run.suite.start_controller(["-p", "model_mass_scale:=1.1"], "arm_controller (mass error)")

@@ -54,9 +54,12 @@ def write_plots(out, record, data, model, script):
                             "Ruckig move and LSPB via path, computed torque")
         plots["joint_tracking.png"] = "Joint tracking (Ruckig move, then the LSPB via path)"
     if data is not None and data.tool_poses:
-        plot_tool_path(os.path.join(out, "tool_path.png"), Series(*data.tool_path()),
+        t, xyz = data.tool_path()
+        keep = t <= record.get("t_reset", np.inf) + 1e-9
+        plot_tool_path(os.path.join(out, "tool_path.png"), Series(t[keep], xyz[keep]),
                        script.plane_point, script.plane_normal, list(record.get("lines", {}).values()))
-        plots["tool_path.png"] = "Tool path in {B} with the contact plane (dashed: straight-line targets)"
+        plots["tool_path.png"] = ("Tool path in {B} with the contact plane (dashed: straight-line targets), "
+                                  "up to the controller restart")
     if record.get("force"):
         pieces = list(record["force"].values())
         measured, setpoint = (Series(np.concatenate([p[i].t for p in pieces]),
