@@ -3,6 +3,8 @@
 The stand-in for `ros2 launch` on machines without launch_ros. Every node gets the same
 ``--ros-args`` (robot, parameter file), SIGINT/SIGTERM are forwarded to all of them, and if one
 node dies the others are stopped and bringup exits with that node's code. Pure: no rclpy here.
+The robot is loaded once before any node starts: a robot that cannot load stops bringup with
+the loader's message (file, key, what to change) instead of five failing nodes.
 
     arm_bringup                              # every node installed, on the PUMA 560
     arm_bringup --nodes sim_driver,fk_publisher --robot config/robots/panda.yaml
@@ -127,6 +129,58 @@ class Bringup:
         return worst
 
 
+ROBOT_PARAMETERS = ("robot", "robot_description", "robot_description_topic", "base_link", "tip_link",
+                    "xacro_arguments", "joint_limits", "strict")
+
+
+def robot_parameters(ros_args):
+    """The robot parameters among `--params-file FILE` (its /** or first node section) and
+    `-p name:=value` arguments, later ones winning, as the nodes will see them."""
+    import yaml
+    found = {}
+    for i, arg in enumerate(ros_args[:-1]):
+        value = ros_args[i + 1]
+        if arg == "--params-file":
+            try:
+                with open(value, encoding="utf-8") as f:
+                    tree = yaml.safe_load(f) or {}
+            except (OSError, yaml.YAMLError) as e:
+                raise ValueError(f"--params-file {value}: cannot be read: {e}") from None
+            sections = [tree.get("/**")] + list(tree.values()) if isinstance(tree, dict) else []
+            for section in sections:
+                if isinstance(section, dict) and isinstance(section.get("ros__parameters"), dict):
+                    params = section["ros__parameters"]
+                    found.update({k: params[k] for k in ROBOT_PARAMETERS if k in params})
+                    break
+        elif arg == "-p" and ":=" in value:
+            name, _, text = value.partition(":=")
+            if name in ROBOT_PARAMETERS:
+                found[name] = yaml.safe_load(text) if name == "strict" else text
+    return found
+
+
+def validate_robot(ros_args, log=print):
+    """Load the robot the nodes will load; False (after saying what to change) if it cannot."""
+    from arm_kinematics.robot_files import DEFAULT_ROBOT, check_robot_file
+    try:
+        params = robot_parameters(ros_args)
+    except ValueError as e:
+        log(f"[arm_bringup] {e}; nothing started")
+        return False
+    if params.get("robot_description") or params.get("robot_description_topic"):
+        return True      # the nodes read the URDF themselves (a string, or a topic not up yet)
+    findings = check_robot_file(params.get("robot", DEFAULT_ROBOT), bool(params.get("strict", False)),
+                                params.get("base_link", ""), params.get("tip_link", ""),
+                                params.get("xacro_arguments", ""), params.get("joint_limits", ""))
+    for finding in findings:
+        log(f"[arm_bringup] robot {finding}")
+    if any(f.severity == "error" for f in findings):
+        log("[arm_bringup] the robot cannot be loaded; fix the file or the --robot / -p robot:=... "
+            "argument named above. Nothing started.")
+        return False
+    return True
+
+
 def parse_args(argv):
     parser = argparse.ArgumentParser(prog="arm_bringup", description=__doc__.split("\n\n")[0])
     parser.add_argument("--nodes", help="comma-separated executables (default: every node installed)")
@@ -154,6 +208,8 @@ def main(argv=None):
         ros_args = ["-p", f"robot:={os.path.abspath(args.robot)}"] + ros_args
     if args.params_file:
         ros_args = ["--params-file", os.path.abspath(args.params_file)] + ros_args
+    if not validate_robot(ros_args, log=lambda text: print(text, file=sys.stderr)):
+        return 2
     node_args = {}
     if args.record:
         nodes = [n for n in nodes if n != "bag_recorder"] + ["bag_recorder"]
