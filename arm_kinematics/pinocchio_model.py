@@ -2,10 +2,13 @@
 
 Joint i of Pinocchio sits where the factorisation of :mod:`arm_kinematics.model` puts the
 joint motion: its placement in joint i−1 is post_{i−1} · pre_i, and link i's body (inertia, and
-the frame ``link_i``) sits at post_i in it. Frames ``link_0`` … ``link_n``, ``tool`` and every
-other named frame of the model (URDF link names, base/tool frame names) are operational frames,
-so ``data.oMf[model.getFrameId("link_3")]`` is ^0_3 T. Every joint is a z-joint (RZ / PZ),
-whichever convention the model came from (URDF axes are aligned by pre/post).
+the chain frame {i}, named ``chain_frame(i)`` = ``"{i}"``) sits at post_i in it. ``tool`` and every
+named frame of the model (``link_i``, URDF link names, base/tool frame names) are operational
+frames placed where the model's own ``frame_link`` puts them, so for a robot file
+``data.oMf[model.getFrameId("link_3")]`` is ^0_3 T, and for a URDF whose link ``link_3`` is not
+the chain frame {3} (e.g. a standard-DH export, where ``axis_3`` is) it is that URDF link, as in
+``RobotModel.fk``. Every joint is a z-joint (RZ / PZ), whichever convention the model came from
+(URDF axes are aligned by pre/post).
 """
 import math
 import threading
@@ -14,6 +17,12 @@ import numpy as np
 import pinocchio as pin
 
 from arm_kinematics.transforms import inverse_transform
+
+
+def chain_frame(i):
+    """Name of the chain frame {i} in the Pinocchio model: Craig's notation, which no robot file
+    or URDF link uses, so it never shadows a named frame."""
+    return f"{{{i}}}"
 
 
 def build_pinocchio_model(robot, with_armature=False):
@@ -25,7 +34,7 @@ def build_pinocchio_model(robot, with_armature=False):
     model = pin.Model()
     model.name = robot.name
     model.gravity = pin.Motion(np.asarray(robot.gravity_B, dtype=float), np.zeros(3))
-    model.addFrame(pin.Frame("link_0", 0, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+    model.addFrame(pin.Frame(chain_frame(0), 0, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
     parent = 0
     previous_post = np.eye(4)
     armature = np.zeros(robot.n)
@@ -45,7 +54,7 @@ def build_pinocchio_model(robot, with_armature=False):
             model.appendBodyToJoint(joint_id, inertia, body_placement)
         if joint.actuator is not None:
             armature[i] = joint.actuator.gear_ratio ** 2 * joint.actuator.rotor_inertia
-        model.addFrame(pin.Frame(f"link_{i + 1}", joint_id, 0, body_placement, pin.FrameType.OP_FRAME))
+        model.addFrame(pin.Frame(chain_frame(i + 1), joint_id, 0, body_placement, pin.FrameType.OP_FRAME))
         parent = joint_id
         previous_post = robot.post[i]
     tool = pin.SE3(robot.post[-1] @ robot.N_T_T)
@@ -80,7 +89,7 @@ class KinematicsBackend:
         self.data = self.model.createData()
         self.n = robot.n
         self.tool_id = self.model.getFrameId("tool")
-        self.link_ids = [self.model.getFrameId(f"link_{i}") for i in range(robot.n + 1)]
+        self.link_ids = [self.model.getFrameId(chain_frame(i)) for i in range(robot.n + 1)]
         self._ids = {}
         model, data, tool_id, check = self.model, self.data, self.tool_id, robot.check_configuration
         shape = (robot.n,)
@@ -191,7 +200,7 @@ class PublicKinematics:
         self._local = local = threading.local()
         names = [f for f in robot.frame_names if f != "station"]
         self.ids = ids = {f: model.getFrameId(f) for f in names}
-        link_ids = [ids[f"link_{i}"] for i in range(robot.n + 1)]
+        link_ids = [model.getFrameId(chain_frame(i)) for i in range(robot.n + 1)]
         base_names = frozenset(f for f in names if robot.is_base_frame(f))
         tool_id, shape, check = ids["tool"], (robot.n,), robot.check_configuration
         forward, update = pin.forwardKinematics, pin.updateFramePlacement
