@@ -7,7 +7,7 @@ with ``f_n = k_e d + b_e ḋ`` (a spring–damper, never pulling: f_n ≥ 0) and
 friction μ, opposes the sliding velocity with ``μ f_n`` (smoothed below ``FRICTION_SPEED`` so a
 resting tool does not chatter). Pure: no ROS.
 
-Sign convention (DESIGN.md, as the force sensor reports it): the wrench returned is what the
+Sign convention (docs/design.md, as the force sensor reports it): the wrench returned is what the
 tool exerts ON the environment, the opposite of what the environment exerts on the tool.
 """
 from dataclasses import dataclass

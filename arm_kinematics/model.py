@@ -91,7 +91,7 @@ class RobotModel:
     # ---- construction -------------------------------------------------------------------
     @classmethod
     def from_yaml(cls, path, strict=False):
-        """Load and validate a robot YAML file (DESIGN.md schema, F13).
+        """Load and validate a robot YAML file (docs/design.md schema, F13).
 
         strict: a zero link mass or a triangle-breaking inertia tensor is an error, not a warning.
         """

@@ -1,4 +1,4 @@
-"""Euler parameters (unit quaternions), Craig chapter 2: formulas F9–F11 of ``spec/FORMULAS.md``.
+"""Euler parameters (unit quaternions), Craig chapter 2: formulas F9–F11 of ``docs/formulas.md``.
 
 The seed writes Euler parameters as (η, ε1, ε2, ε3) = (w, x, y, z): that is the ``wxyz`` order of
 every function here. ROS messages use (x, y, z, w): convert only at the boundary with

@@ -1,4 +1,4 @@
-"""Read and validate a robot description file (the YAML schema of DESIGN.md).
+"""Read and validate a robot description file (the YAML schema of docs/design.md).
 
 A bad file is rejected whole with a :class:`RobotDescriptionError` that names the file, the key
 and the problem; nothing downstream ever sees a half-read model. Pure Python, no ROS.

@@ -4,7 +4,7 @@ Relative paths are tried against the working directory, then the source tree thi
 installed from (editable install), then ``share/arm_suite`` of the install prefix — so the
 default ``config/robots/puma560.yaml`` works from any directory.
 
-Sources: a robot YAML file (DESIGN.md), a URDF file (``.urdf``, ``.xml``), a xacro file
+Sources: a robot YAML file (docs/design.md), a URDF file (``.urdf``, ``.xml``), a xacro file
 (``.xacro``, ``.urdf.xacro``: expanded by the ``xacro`` package with ``name:=value``
 arguments), or URDF XML given as a string (``robot_description``; xacro markup in it is
 expanded too). ``<visual>`` / ``<collision>`` meshes (``package://`` paths) are never opened.

@@ -1,6 +1,6 @@
 """Rotations, as in chapter 2 of Craig, *Introduction to Robotics*.
 
-One function per formula of ``spec/FORMULAS.md`` (F2–F8, F18, F19; the Euler parameters F9–F11 are
+One function per formula of ``docs/formulas.md`` (F2–F8, F18, F19; the Euler parameters F9–F11 are
 in ``arm_kinematics.quaternions``), named target_from_source. A rotation matrix ``A_B_R`` is a 3×3
 numpy array whose columns are the axes of {B} written in {A}; it maps coordinates of {B} into {A}:
 ``A_P = A_B_R @ B_P``. Angles are radians.

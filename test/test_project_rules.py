@@ -1,4 +1,4 @@
-"""House rules that keep the project what DESIGN.md says it is."""
+"""House rules that keep the project what docs/design.md says it is."""
 import ast
 import pathlib
 import subprocess

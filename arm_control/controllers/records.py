@@ -4,7 +4,7 @@ Conventions (SI, as everywhere in the suite):
 - joint arrays are (n,) in ``model.joint_names`` order (rad | m, rad/s | m/s, ...);
 - a twist or Cartesian acceleration is [v; ω] / [a; α] of the tool origin, expressed in {B};
 - a wrench is [f; n] (N, N·m) that the tool exerts ON the environment (the force sensor's
-  reading, as in DESIGN.md), moment about the tool origin. ``MeasuredState.wrench_T`` is in {T};
+  reading, as in docs/design.md), moment about the tool origin. ``MeasuredState.wrench_T`` is in {T};
   a force set-point ``CartesianReference.wrench_C`` is in the constraint frame {C}, whose
   orientation in {B} is ``CartesianReference.R_B_C`` (^B_C R; default: {B}'s axes).
 """

@@ -193,7 +193,7 @@ def positions_from_joint_state(model, msg, field="position", require_all=True):
     return out
 
 
-# /joint_states and /joint_commands are reliable (DESIGN.md: MoveIt and robot_state_publisher
+# /joint_states and /joint_commands are reliable (docs/design.md: MoveIt and robot_state_publisher
 # read it), keep-last 10 for a reader: a controller wants the newest states, not a backlog.
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 # What the suite's publishers offer: reliable with a deeper history. A reliable keep-last writer

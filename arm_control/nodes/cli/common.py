@@ -107,7 +107,7 @@ def unavailable_message(service, executable, timeout):
     return (f"no {service} service answered within {timeout:g} s on ROS_DOMAIN_ID={domain} "
             f"(ROS_AUTOMATIC_DISCOVERY_RANGE={scope}). Start the suite with `arm_bringup` (or "
             f"`{executable}` alone; `ros2 run arm_suite {executable}` on a full ROS install) with the "
-            "same ROS_DOMAIN_ID, or raise --timeout. See docs/readme/cli.md, troubleshooting.")
+            "same ROS_DOMAIN_ID, or raise --timeout. See docs/cli.md, troubleshooting.")
 
 
 def call_service(srv_type, service, request, timeout, executable, resend_after=3.0):
