@@ -142,13 +142,7 @@ def plot_force(path, measured, setpoint, title="contact force along the plane no
     ax = axes[0, 0]
     ax.plot(setpoint.t, setpoint.values, "--", label="set-point f_d")
     ax.plot(measured.t, measured.values, lw=1.0, label="measured f")
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("force (N)")
-    ax.set_title(title)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    _finish_time_plot(plt, fig, ax, path, "force (N)", title)
 
 
 def plot_error_comparison(path, errors, title="computed-torque tracking error"):
@@ -158,8 +152,13 @@ def plot_error_comparison(path, errors, title="computed-torque tracking error"):
     for label, series in errors.items():
         ax.semilogy(series.t, np.maximum(np.linalg.norm(np.atleast_2d(series.values.T).T, axis=1), 1e-12),
                     lw=1.0, label=label)
+    _finish_time_plot(plt, fig, ax, path, "|e| (rad)", title)
+
+
+def _finish_time_plot(plt, fig, ax, path, ylabel, title):
+    """Labels, legend and the PNG of a one-axis plot over time."""
     ax.set_xlabel("time (s)")
-    ax.set_ylabel("|e| (rad)")
+    ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.legend(fontsize=8)
     fig.tight_layout()
