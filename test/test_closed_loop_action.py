@@ -75,7 +75,8 @@ def test_a_new_goal_replaces_the_running_one_without_a_jump_and_cancel_holds(ros
     rig = Rig(ros)
     states = []
     ros.node.create_subscription(ControllerState, "/arm_controller/controller_state", states.append, 100)
-    first = rig.send(trajectory_message(NAMES, move(Q0, FAR)))
+    # Slow (20 % of the limits): the replacement must find it running even on a loaded machine.
+    first = rig.send(trajectory_message(NAMES, move(Q0, FAR, scaling=0.2)))
     rig.wait_until(rig.now + 0.5, "half a second into the first move")
     switch = len(states)
     # Replanned from the measured state, velocity included, as a replanning client does.

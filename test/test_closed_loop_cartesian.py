@@ -56,7 +56,7 @@ def test_integral_compliance_and_cartesian_line(ros, tmp_path):
         == [(True, "")]
     response = set_mode(rig, "compliance")
     assert response.success and response.previous_mode == "computed_torque", response.message
-    q_start = settle(rig, 0.3)
+    q_start = settle(rig, 1.0)           # the reference is the settled pose, not one still moving
     p_start = model.fk(q_start)[:3, 3]
     F = np.array([0.0, 0.0, -20.0])
     assert set_parameters(rig, "sim_driver", {"disturbance_wrench": F.tolist() + [0.0] * 3})[0][0]
