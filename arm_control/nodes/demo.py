@@ -24,7 +24,7 @@ from arm_control.demo_report import StepResult, summary_text
 from arm_control.demo_script import LOCKSTEP_PERIOD, script_for, suite_parameters
 from arm_control.nodes.demo_client import COUNTED, DemoClient, DemoError
 from arm_control.nodes.demo_contact import CONTACT_STEPS
-from arm_control.nodes.demo_output import bag_step, write_outputs
+from arm_control.nodes.demo_output import CONTROLLER_STATE, bag_step, write_outputs
 from arm_control.nodes.demo_progress import Progress
 from arm_control.nodes.demo_steps import FREE_SPACE_STEPS, step_ruckig
 from arm_control.nodes.demo_suite import Suite
@@ -47,6 +47,7 @@ class DemoRun:
 def step_mass_error(run):
     """The Ruckig move again, by a controller whose model has every mass +10 %."""
     demo = run.demo
+    run.record.setdefault("controller_stops", []).append(demo.last_stamp(CONTROLLER_STATE))
     run.suite.stop_controller()
     run.record["t_reset"] = demo.now          # the tool path plot ends here (the joints jump back)
     demo.trigger("/sim_driver/reset")        # joints back to the start of the first move
@@ -159,6 +160,8 @@ def main(argv=None):
     except KeyboardInterrupt:
         interrupted = True
     finally:
+        if demo is not None and run is not None:
+            run.record.setdefault("controller_stops", []).append(demo.last_stamp(CONTROLLER_STATE))
         suite.stop_controller()
         received = {}
         if demo is not None:
@@ -170,7 +173,8 @@ def main(argv=None):
     if interrupted:
         print("arm demo: interrupted; every node stopped", file=sys.stderr)
         return 130
-    bag_result, recording = bag_step(os.path.join(out, "bag"), received)
+    bag_result, recording = bag_step(os.path.join(out, "bag"), received,
+                                     run.record.get("controller_stops", ()) if run else ())
     data = recording if recording is not None else demo
     results += [judged(finish, data) for finish in finishers] + [bag_result]
     if any(codes.values()):

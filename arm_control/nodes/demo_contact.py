@@ -74,10 +74,13 @@ def step_line(run):
 
     def finish(data):
         points = tool_positions(run, data, t0, t1)
-        run.record.setdefault("lines", {})["line"] = (a, b)
-        deviation, final = ((line_deviation(points, a, b), float(np.linalg.norm(points[-1] - b)))
+        # The line starts where the tool was when the target arrived: the first recorded pose from
+        # t0 on (the demo's own latest state, `a`, can lag the lockstep loop on a loaded machine).
+        start = points[0] if len(points) else a
+        run.record.setdefault("lines", {})["line"] = (start, b)
+        deviation, final = ((line_deviation(points, start, b), float(np.linalg.norm(points[-1] - b)))
                             if len(points) else (float("nan"), float("nan")))
-        figures = {"length": (float(np.linalg.norm(b - a)), "m"), "max deviation": (deviation, "m"),
+        figures = {"length": (float(np.linalg.norm(b - start)), "m"), "max deviation": (deviation, "m"),
                    "final error": (final, "m"),
                    "duration": (t1 - t0 - SETTLE, "s")}
         return judge("Cartesian straight line (~/cartesian_target)", "line", figures)

@@ -57,6 +57,10 @@ class Recording:
         self.stamps["/tool_pose"].add(nanoseconds(msg.header.stamp))
         self.tool_poses[nanoseconds(msg.header.stamp)] = msg
 
+    def last_stamp(self, topic):
+        """The newest stamp (ns) received on `topic`, 0 if none."""
+        return max(self.stamps[topic], default=0)
+
     def add_controller_state(self, msg):
         self.stamps[f"{CONTROLLER}/controller_state"].add(nanoseconds(msg.header.stamp))
         self.controller_states.append(msg)

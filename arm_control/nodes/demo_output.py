@@ -18,23 +18,39 @@ from arm_control.demo_report import (
     plot_tool_path,
     summary_text,
 )
-from arm_control.nodes.demo_data import Recording
+from arm_control.nodes.demo_data import CONTROLLER, Recording
 from arm_control.nodes.demo_steps import judge
 
+CONTROLLER_STATE = f"{CONTROLLER}/controller_state"
 
-def bag_step(bag, received):
+
+# A reliable writer that exits takes with it what its readers have not acknowledged yet; the
+# controller is stopped (restart, end) while the lockstep loop runs, so the recorder, slower than
+# the demo's client under load, can miss the last cycles before a stop. Those are counted apart.
+UNACKNOWLEDGED_WINDOW_NS = 250_000_000
+
+
+def bag_step(bag, received, controller_stops=()):
     """The bag, read back: every message the demo received on the counted topics (after the
-    recorder had subscribed) must be in it, by stamp. (StepResult, the bag's Recording | None)."""
+    recorder had subscribed) must be in it, by stamp; controller states of the last
+    UNACKNOWLEDGED_WINDOW_NS before a controller stop (`controller_stops`: the last stamp the demo
+    had then) are reported, not failed. (StepResult, the bag's Recording | None)."""
     try:
         with BagReader(bag) as reader:
             counts = {topic: ch.message_count for topic, ch in reader.channels.items()}
         recording = Recording.from_bag(bag)
     except BagError as e:
         return StepResult("bag (bag_recorder)", False, {}, str(e)), None
-    lost = {topic: len(stamps - recording.stamps[topic]) for topic, stamps in received.items()}
+    missing = {topic: stamps - recording.stamps[topic] for topic, stamps in received.items()}
+    at_stop = {stamp for stamp in missing.get(CONTROLLER_STATE, ())
+               if any(0 <= stop - stamp < UNACKNOWLEDGED_WINDOW_NS for stop in controller_stops)}
+    if at_stop:
+        missing[CONTROLLER_STATE] = missing[CONTROLLER_STATE] - at_stop
+    lost = {topic: len(stamps) for topic, stamps in missing.items()}
     figures = {"messages recorded": (sum(counts.values()), ""), "topics": (len(counts), ""),
                **{f"recorded {topic}": (counts.get(topic, 0), "") for topic in received},
-               "checked": (sum(len(s) for s in received.values()), ""), "lost": (sum(lost.values()), "")}
+               "checked": (sum(len(s) for s in received.values()), ""), "lost": (sum(lost.values()), ""),
+               "unacknowledged at a controller stop": (len(at_stop), "")}
     detail = ", ".join(f"{topic}: {n} lost" for topic, n in lost.items() if n)
     return judge("bag (bag_recorder)", "bag", figures, detail), recording
 
