@@ -45,7 +45,7 @@ def find_executable(name):
         from ament_index_python.packages import PackageNotFoundError, get_package_prefix
         try:
             candidates.append(os.path.join(get_package_prefix("arm_suite"), "lib", "arm_suite", name))
-        except PackageNotFoundError:
+        except (PackageNotFoundError, OSError):   # OSError: AMENT_PREFIX_PATH not set
             pass
     except ImportError:       # no ament_index_python: not a ROS environment
         pass
