@@ -32,8 +32,21 @@ from arm_dynamics.pinocchio_backend import mass_matrix_pinocchio
 from arm_kinematics import RobotModel
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-MOTOR = DCMotor(armature_inductance=1e-3, armature_resistance=1.2, back_emf_constant=0.05,
-                torque_constant=0.05, rotor_inertia=1e-5, rotor_damping=1e-6)
+# k_e and k_m are equal in SI for an ideal motor; they differ here so that a law using one
+# where the other belongs (back-EMF k_e θ̇_m in F48, torque k_m i_a at the load) fails.
+MOTOR = DCMotor(armature_inductance=1e-3, armature_resistance=1.2, back_emf_constant=0.04,
+                torque_constant=0.07, rotor_inertia=1e-5, rotor_damping=1e-6)
+
+
+def test_gear_ratio_multiplies_motor_speed_and_joint_torque():
+    """F49 with numbers: a 50:1 reduction turns the motor 50× faster than the joint and gives the
+    joint 50× the motor's torque (power conservation alone cannot tell η from 1/η)."""
+    assert motor_speed_from_joint_speed(2.0, 50.0) == 100.0
+    assert joint_speed_from_motor_speed(100.0, 50.0) == 2.0
+    assert joint_torque_from_motor_torque(0.1, 50.0) == pytest.approx(5.0, rel=1e-15)
+    # the reflected rotor terms grow with η² = 2500 (F50)
+    assert effective_inertia(0.5, 1e-5, 50.0) == pytest.approx(0.5 + 2500 * 1e-5, rel=1e-15)
+    assert effective_damping(0.1, 1e-6, 50.0) == pytest.approx(0.1 + 2500 * 1e-6, rel=1e-15)
 
 
 def test_ideal_gearbox_conserves_power():
@@ -106,17 +119,20 @@ def test_current_step_is_the_exact_solution_of_the_circuit():
         k4 = armature_current_rate(MOTOR, x + h * k3, v, theta_dot_m)
         x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     assert armature_current_step(MOTOR, i, v, theta_dot_m, dt) == pytest.approx(x, rel=1e-12)
-    # a long step lands on the steady state (v − k_e θ̇_m)/r_a, however stiff
-    assert armature_current_step(MOTOR, i, v, theta_dot_m, 10.0) == pytest.approx((v - 0.05 * 40.0) / 1.2)
+    # a long step lands on the steady state (v − k_e θ̇_m)/r_a, however stiff (k_e = 0.04)
+    assert armature_current_step(MOTOR, i, v, theta_dot_m, 10.0) == pytest.approx((v - 0.04 * 40.0) / 1.2)
+    # F48 itself with numbers: (v − r i − k_e θ̇_m)/l_a
+    assert armature_current_rate(MOTOR, i, v, theta_dot_m) == pytest.approx(
+        (12.0 - 1.2 * 0.3 - 0.04 * 40.0) / 1e-3, rel=1e-14)
 
 
 @pytest.mark.parametrize("inductance", [5e-3, 0.0])
 @pytest.mark.parametrize("tau_g, coulomb", [(0.0, 0.0), (2.0, 0.5)])
 def test_dc_motor_reaches_its_closed_form_steady_state(inductance, tau_g, coulomb):
-    motor = DCMotor(inductance, 1.2, 0.05, 0.05, rotor_inertia=1e-5, rotor_damping=1e-6)
+    motor = DCMotor(inductance, 1.2, 0.04, 0.07, rotor_inertia=1e-5, rotor_damping=1e-6)
     joint = VoltageDrivenJoint(motor, gear_ratio=50.0, load_inertia=0.5, load_damping=0.1,
                                coulomb_friction=coulomb)
-    v, eta, r, k_e, k_m = 24.0, 50.0, 1.2, 0.05, 0.05
+    v, eta, r, k_e, k_m = 24.0, 50.0, 1.2, 0.04, 0.07
     b_eff = 0.1 + eta ** 2 * 1e-6
     # steady state: 0 = v − r i − k_e η θ̇ and 0 = η k_m i − b_eff θ̇ − f_c − τ_g (θ̇ > 0)
     speed = (eta * k_m * v - r * (tau_g + coulomb)) / (r * b_eff + eta ** 2 * k_m * k_e)
@@ -151,3 +167,93 @@ def test_voltage_driven_joint_matches_a_fine_integration_during_the_transient():
 def test_bad_input(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+# ---- holes found by mutation testing (docs/mutation.md) -----------------------------------------
+
+
+def test_time_constants_in_closed_form():
+    """(l_a/r_a, I_eff r_a / (r_a b_eff + η² k_m k_e)) with the numbers of MOTOR on a 30:1 gear."""
+    joint = VoltageDrivenJoint(MOTOR, gear_ratio=30.0, load_inertia=0.2, load_damping=0.05)
+    inertia, damping = 0.2 + 900 * 1e-5, 0.05 + 900 * 1e-6
+    electrical, mechanical = joint.time_constants()
+    assert electrical == pytest.approx(1e-3 / 1.2, rel=1e-14)
+    assert mechanical == pytest.approx(inertia * 1.2 / (1.2 * damping + 900 * 0.07 * 0.04), rel=1e-14)
+    free = VoltageDrivenJoint(DCMotor(0.0, 1.0, 0.0, 0.1), gear_ratio=2.0, load_inertia=0.1)
+    assert free.time_constants() == (0.0, np.inf)        # no braking at all: no mechanical constant
+    weak = VoltageDrivenJoint(MOTOR, gear_ratio=1.0, load_inertia=0.2, load_damping=0.1)   # braking < 1
+    braking = 1.2 * (0.1 + 1e-6) + 0.07 * 0.04
+    assert weak.time_constants()[1] == pytest.approx((0.2 + 1e-5) * 1.2 / braking, rel=1e-14)
+    # with neither time constant finite and > 0 a step still runs (one RK4 step) and is exact:
+    # no torque without current (v = 0), so θ̇ stays put
+    np.testing.assert_allclose(free.step([0.0, 1.0, 0.0], 0.0, 0.0, 0.1), [0.1, 1.0, 0.0],
+                               rtol=0, atol=1e-15)
+
+
+def test_an_instant_circuit_reports_no_current_rate_and_keeps_float_state():
+    motor = DCMotor(0.0, 1.2, 0.04, 0.07, rotor_inertia=1e-5)
+    joint = VoltageDrivenJoint(motor, gear_ratio=10.0, load_inertia=0.1)
+    d = joint.derivative(np.array([0.0, 2.0, 5.0]), 12.0, 0.0)
+    assert d[0] == 2.0 and d[2] == 0.0                    # di/dt "is reported as 0" when l_a = 0
+    i_ss = (12.0 - 0.04 * 20.0) / 1.2
+    tau = 10.0 * 0.07 * i_ss
+    assert d[1] == pytest.approx(tau / (0.1 + 100 * 1e-5), rel=1e-14)
+    state = joint.step([0, 0, 0], 12.0, 0.0, 1e-3)         # integers in: a float state out
+    assert state.dtype == float and state[2] == pytest.approx(12.0 / 1.2 - 0.04 * 10.0 * state[1] / 1.2,
+                                                             rel=1e-12)
+
+
+def test_joints_without_an_actuator_block_have_no_friction_or_rotor_terms():
+    model = planar_3r()
+    assert all(j.actuator is None for j in model.joints)
+    np.testing.assert_array_equal(armature_inertias(model), np.zeros(3))
+    np.testing.assert_array_equal(joint_damping(model), np.zeros(3))
+    np.testing.assert_array_equal(joint_friction_torques(model, [1.0, -2.0, 0.5]), np.zeros(3))
+
+
+def test_joint_friction_passes_the_smoothing_velocity_on():
+    model = RobotModel.from_yaml(ROOT / "config" / "robots" / "puma560.yaml")
+    f_c = np.array([j.actuator.coulomb_friction if j.actuator else 0.0 for j in model.joints])
+    qd = np.full(model.n, 1e-3)
+    smooth = joint_friction_torques(model, qd, smoothing_velocity=1e-2)
+    np.testing.assert_allclose(smooth, joint_damping(model) * qd + f_c * np.tanh(0.1), rtol=1e-14)
+
+
+def test_small_gear_ratios_and_zero_load_inertia_are_valid():
+    assert joint_torque_from_motor_torque(2.0, 0.5) == 1.0            # a step-up gear (η < 1)
+    joint = VoltageDrivenJoint(MOTOR, gear_ratio=10.0, load_inertia=0.0)   # the rotor alone
+    assert np.isfinite(joint.step(np.zeros(3), 1.0, 0.0, 1e-3)).all()
+    electrical = 1e-3 / 1.2
+    dt = 10 * 0.25 * electrical * (1 - 1e-9)               # exactly 10 sub-steps
+    joint.step(np.zeros(3), 1.0, 0.0, dt, max_substeps=10)
+    with pytest.raises(ValueError, match=r"needs 10 substeps"):
+        joint.step(np.zeros(3), 1.0, 0.0, dt, max_substeps=9)
+    with pytest.raises(ValueError, match=r"needs 100001 substeps"):    # the default cap is 100000
+        joint.step(np.zeros(3), 1.0, 0.0, 100001 * 0.25 * electrical * (1 - 1e-9))
+    assert type(friction_torque(2.0, 0.5, 1.5)) is float             # a scalar in, a float out
+
+
+def planar_3r():
+    return RobotModel.from_yaml(ROOT / "config" / "robots" / "planar_3r.yaml")
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: joint_speed_from_motor_speed(1.0, True),
+     "gear_ratio must be a positive finite number, got True"),
+    (lambda: DCMotor(1e-3, 0.0, 0.05, 0.05),
+     "DCMotor.armature_resistance must be finite and > 0, got 0.0"),
+    (lambda: armature_current_rate(DCMotor(0.0, 1.0, 0.05, 0.05), 0.0, 1.0, 0.0),
+     "armature_current_rate needs armature_inductance > 0 (l_a = 0 is algebraic)"),
+    (lambda: armature_current_step(MOTOR, 0.0, 1.0, 0.0, -1e-3), "dt must be >= 0, got -0.001"),
+    (lambda: VoltageDrivenJoint(DCMotor(1e-3, 1.0, 0.05, 0.05), 10.0, 0.0).step(np.zeros(3), 1.0, 0.0,
+                                                                                  1e-3),
+     "load_inertia + rotor_inertia must be > 0"),
+    (lambda: joint_friction_torques(planar_3r(), [0.0, 0.0]),
+     "qd must be finite with last axis 3, got shape (2,)"),
+    (lambda: joint_friction_torques(planar_3r(), [0.0, np.nan, 0.0]),
+     "qd must be finite with last axis 3, got shape (3,)"),
+])
+def test_bad_input_messages_in_full(call, message):
+    with pytest.raises(ValueError) as error:
+        call()
+    assert str(error.value) == message

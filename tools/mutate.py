@@ -1,0 +1,307 @@
+"""Mutation testing of the pure packages with mutmut (run by `./arm mutate [target] [file]`).
+
+Each target is mutated in its own scratch copy of the tree, build/mutate/<target>/, so the
+worktree is never touched and the mutmut configuration (a [mutmut] section in setup.cfg, which
+mutmut reads from its working directory) does not have to live in the project's own files.
+Every target gets a fast test selection: the pure test files of that package (no doctests, see
+write_scratch; no ROS node tests). mutmut then runs, per mutant, only the tests that called the
+mutated function (it records that in a first, unmutated run) and stops at the first failure.
+
+    ./arm mutate                          every target, one after the other
+    ./arm mutate arm_dynamics             one target
+    ./arm mutate arm_dynamics actuator    one file of a target (arm_dynamics/actuator.py)
+
+The summary (killed / survived / timeout per file) is printed and written to
+build/mutate/<target>/summary.txt, with the diff of every surviving mutant in survivors.txt.
+"""
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from collections import Counter, defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+VENV_PYTHON = ROOT / ".venv-mutate" / "bin" / "python"
+MUTMUT = ROOT / ".venv-mutate" / "bin" / "mutmut"
+
+# Pure test files per target: fast, no ROS, and between them they cite every formula row of
+# the package (docs/formulas.md).
+KINEMATICS_TESTS = ["test_rotations", "test_quaternions", "test_model", "test_jacobian", "test_statics",
+                    "test_ik_analytic", "test_ik_numeric", "test_fk_pinocchio", "test_urdf",
+                    "test_robot_files", "test_robot_description_errors"]
+DYNAMICS_TESTS = ["test_accelerations", "test_actuator", "test_dynamics_pinocchio", "test_inertia",
+                  "test_lagrange", "test_newton_euler"]
+TRAJECTORY_TESTS = ["test_trajectory_cartesian", "test_trajectory_lspb", "test_trajectory_planner",
+                    "test_trajectory_polynomial", "test_trajectory_ruckig"]
+TARGETS = {
+    # target: (source path mutated, test files, doctest paths)
+    "arm_kinematics": ("arm_kinematics", KINEMATICS_TESTS, ["arm_kinematics"]),
+    "arm_dynamics": ("arm_dynamics", DYNAMICS_TESTS, ["arm_dynamics"]),
+    "arm_control.trajectory": ("arm_control/trajectory", TRAJECTORY_TESTS, ["arm_control/trajectory"]),
+    "arm_control.simulation": ("arm_control/simulation.py", ["test_simulation"],
+                               ["arm_control/simulation.py"]),
+}
+PACKAGES = ["arm_kinematics", "arm_dynamics", "arm_control"]
+# ROS adapters are not pure code: they are neither mutated nor imported (no rclpy here).
+NOT_MUTATED = ["*/nodes/*"]
+
+
+def write_scratch(target, only_file):
+    source, tests, doctests = TARGETS[target]
+    work = ROOT / "build" / "mutate" / (f"{target}-{only_file}" if only_file else target)
+    # mutants/ keeps mutmut's cached results; a fresh copy of the sources invalidates them.
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    ignore = shutil.ignore_patterns("__pycache__", "*.egg-info")
+    for name in PACKAGES + ["test", "config"]:
+        shutil.copytree(ROOT / name, work / name, ignore=ignore)
+    shutil.copy(ROOT / "pyproject.toml", work / "pyproject.toml")
+    # No doctests: mutmut copies each function once per mutant, docstring and all, so the
+    # mutated files hold hundreds of copies of every doctest (all testing the trampoline).
+    del doctests
+    selection = [f"test/{t}.py" for t in tests]
+    other = [p for p in PACKAGES + ["config"] if not source.startswith(p)]
+    if source.startswith("arm_control/"):
+        # arm_control is copied whole except the mutated part (mutmut copies that itself).
+        other += [str(p.relative_to(ROOT)) for p in (ROOT / "arm_control").iterdir()
+                  if p.name != "__pycache__" and not source.startswith(str(p.relative_to(ROOT)))]
+    only = [f"{source}/{only_file}.py"] if only_file else []
+    lines = ["[mutmut]", f"source_paths = {source}", "also_copy =", *[f"    {p}" for p in other],
+             "do_not_mutate =", *[f"    {p}" for p in NOT_MUTATED],
+             "pytest_add_cli_args_test_selection =", *[f"    {a}" for a in selection],
+             "timeout_multiplier = 10.0", "use_git_change_detection = false"]
+    if only:
+        lines += ["only_mutate =", *[f"    {p}" for p in only]]
+    (work / "setup.cfg").write_text("\n".join(lines) + "\n")
+    return work
+
+
+def mutmut_statuses(work):
+    """{mutant name: mutmut's status} of the run in `work`."""
+    out = subprocess.run([str(MUTMUT), "results", "--all", "true"], cwd=work, capture_output=True,
+                         text=True)
+    statuses = {}
+    for line in out.stdout.splitlines():
+        name, _, status = line.strip().rpartition(": ")
+        if name:
+            statuses[name] = status
+    return statuses
+
+
+def recheck(work, target, max_children, match="", sample=0):
+    """Run survivors again in a fresh process with their file's tests (see RECHECK_WHY):
+    all of them, or those whose name contains `match`, or a seeded sample of `sample`."""
+    import random
+    from concurrent.futures import ThreadPoolExecutor
+
+    source, tests, _ = TARGETS[target]
+    done_path = work / "recheck.json"
+    done = json.loads(done_path.read_text()) if done_path.exists() else {}
+    todo = [n for n, s in mutmut_statuses(work).items()
+            if s == "survived" and n not in done and match in n]
+    if sample and sample < len(todo):
+        todo = sorted(random.Random(14).sample(todo, sample))
+    print(f"[mutate] {target}: rechecking {len(todo)} survivors in fresh processes", flush=True)
+
+    def one(name):
+        path = _file_of(name)
+        stem = Path(path).stem
+        # the test files named after the module or naming it as a word (planner, not ruckig_planner)
+        own = [f"test/{t}.py" for t in tests
+               if stem in t or re.search(rf"\b{stem}\b", (ROOT / "test" / f"{t}.py").read_text())]
+        own = own or [f"test/{t}.py" for t in tests]
+        env = dict(os.environ, MUTANT_UNDER_TEST=name, PYTHONDONTWRITEBYTECODE="1", OMP_NUM_THREADS="1")
+        cmd = [str(VENV_PYTHON), "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "--rootdir=.",
+               "-o", "addopts=", *own]
+        try:
+            code = subprocess.run(cmd, cwd=work / "mutants", env=env, capture_output=True,
+                                  timeout=600).returncode
+        except subprocess.TimeoutExpired:
+            code = "timeout"
+        return name, "survived" if code == 0 else "killed"
+
+    with ThreadPoolExecutor(max_children) as pool:
+        for k, (name, status) in enumerate(pool.map(one, todo)):
+            done[name] = status
+            if k % 20 == 0 or k == len(todo) - 1:
+                done_path.write_text(json.dumps(done, indent=1))
+                print(f"[mutate]   {k + 1}/{len(todo)} rechecked", flush=True)
+    done_path.write_text(json.dumps(done, indent=1))
+
+
+# mutmut runs each mutant only with the tests that called the mutated function in its first,
+# unmutated run, in a process forked after the modules were imported. A function called while
+# a module is imported (planner's method table builds closures with _point_to_point("cubic"))
+# is attributed to whichever test imported first, and its mutant never reaches the closure the
+# tests call. So every survivor is run once more in a fresh process, MUTANT_UNDER_TEST set
+# before the import, with all the tests that use its file; only what survives that counts.
+RECHECK_WHY = "killed when rerun in a fresh process (mutmut's forked run could not reach it)"
+
+
+def summarise(work, target):
+    """Count mutant outcomes per source file from mutmut's results and the recheck."""
+    counts = defaultdict(Counter)
+    survivors = []
+    rechecked_path = work / "recheck.json"
+    rechecked = json.loads(rechecked_path.read_text()) if rechecked_path.exists() else {}
+    for name, status in mutmut_statuses(work).items():
+        if status == "survived" and rechecked.get(name) == "killed":
+            status = "killed"
+        counts[_file_of(name)][status] += 1
+        if status == "survived":
+            survivors.append(name)
+    report = [f"mutation results of {target} ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())})"]
+    total = Counter()
+    for path in sorted(counts):
+        c = counts[path]
+        total += c
+        report.append(f"  {path}: " + ", ".join(f"{k} {v}" for k, v in sorted(c.items())))
+    report.append("  total: " + ", ".join(f"{k} {v}" for k, v in sorted(total.items())))
+    # a timeout or a crash of the mutant counts as killed; "no tests" as not killed
+    killed = total["killed"] + total["timeout"] + total["segfault"]
+    n = sum(total.values()) - total["not checked"]
+    if n:
+        report.append(f"  score (killed / checked): {killed}/{n} = {100.0 * killed / n:.1f}%")
+    shown = mutant_diffs(work, survivors)
+    classes = Counter(classify(diff) for _, diff in shown)
+    report.append("  survivors by class (from the diff; see SURVIVOR_CLASSES):")
+    for key, why in SURVIVOR_CLASSES:
+        report.append(f"    {key}: {classes[key]}  ({why})")
+    likely_equivalent = classes["dtype"] + classes["strict"]
+    if n:
+        report.append(f"  score without the likely-equivalent classes: {killed}/{n - likely_equivalent} = "
+                      f"{100.0 * killed / max(1, n - likely_equivalent):.1f}%")
+    text = "\n".join(report)
+    (work / "summary.txt").write_text(text + "\n")
+    rows = ["| mutant | class | line before → after |", "|---|---|---|"]
+    for name, diff in shown:
+        lines = diff.splitlines()
+        before = [ln[1:].strip() for ln in lines if ln.startswith("-") and not ln.startswith("---")]
+        after = [ln[1:].strip() for ln in lines if ln.startswith("+") and not ln.startswith("+++")]
+        change = f"`{' '.join(before)[:100]}` → `{' '.join(after)[:100]}`".replace("|", "\\|")
+        rows.append(f"| {name.split('__mutmut_')[0].split('.')[-1]}#{name.split('__mutmut_')[-1]} "
+                    f"({_file_of(name)}) | {classify(diff)} | {change} |")
+    (work / "survivors.md").write_text("\n".join(rows) + "\n")
+    diffs = [f"===== {name} [{classify(diff)}]\n{diff}" for name, diff in shown]
+    (work / "survivors.txt").write_text("\n".join(diffs))
+    (work / "survivors.json").write_text(json.dumps(survivors, indent=1))
+    return text
+
+
+# Survivors sorted by what the change touches, from the diff alone (a first sort for the
+# report, not a proof: each class says why such a mutant usually cannot be seen).
+SURVIVOR_CLASSES = [
+    ("dtype", "dtype=float dropped: equivalent for the float input the callers pass"),
+    ("strict", "zip(strict=) changed: equivalent, the lengths are equal by construction"),
+    ("message", "error message text changed: the tests match the message only in part"),
+    ("names", "joint names dropped from a call: they only appear in error messages"),
+    ("other", "arithmetic, comparison, constant or argument: a hole unless shown equivalent"),
+]
+
+
+def classify(diff):
+    removed = [line[1:] for line in diff.splitlines() if line.startswith("-") and not line.startswith("---")]
+    added = [line[1:] for line in diff.splitlines() if line.startswith("+") and not line.startswith("+++")]
+    old, new = " ".join(removed), " ".join(added)
+
+    def without(pattern, text):
+        return re.sub(pattern, "", text).replace(" ", "").replace(",)", ")")
+
+    # only the keyword itself changed (dropped, or set to None/False): the rest is identical
+    if "dtype=" in old and without(r",?\s*dtype=\w+", old) == without(r",?\s*dtype=\w+", new):
+        return "dtype"
+    if "strict=" in old and without(r",?\s*strict=\w+", old) == without(r",?\s*strict=\w+", new):
+        return "strict"
+    if "XX" in new or (new.lower() == old.lower() and new != old) or (
+            ("raise " in old or "Error(" in old) and "(None)" in new):
+        return "message"
+    if "names" in old and ("names" not in new or "None" in new):
+        return "names"
+    return "other"
+
+
+def mutant_diffs(work, names):
+    """(name, unified diff) of each mutant, from mutmut's own code (one process, not one each)."""
+    old = os.getcwd()
+    os.chdir(work)     # mutmut reads its configuration from the working directory
+    try:
+        import mutmut.configuration
+
+        mutmut.configuration.reset_config()
+        import mutmut.__main__ as mm
+
+        out = []
+        for name in names:
+            try:
+                out.append((name, mm.get_diff_for_mutant(name, path=mm.find_mutant(name).path)))
+            except Exception as e:   # noqa: BLE001 - a diff we cannot show is reported, not fatal
+                out.append((name, f"(no diff: {e})"))
+        return out
+    finally:
+        os.chdir(old)
+
+
+def _file_of(mutant_name):
+    # arm_kinematics.rotations.x_rot__mutmut_3 / arm_kinematics.model.xǁRobotModelǁfk__mutmut_1
+    dotted = mutant_name.split("__mutmut_")[0].rsplit(".", 1)[0]
+    return dotted.replace(".", "/") + ".py"
+
+
+def run(target, only_file, max_children):
+    work = write_scratch(target, only_file)
+    return run_in(work, target, max_children)
+
+
+def run_in(work, target, max_children):
+    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    env.pop("VIRTUAL_ENV", None)
+    start = time.monotonic()
+    cmd = [str(MUTMUT), "run", "--max-children", str(max_children)]
+    print(f"[mutate] {target}: {' '.join(cmd)} in {work} (progress: mutmut.log)", flush=True)
+    # mutmut draws a progress spinner; keep it out of the terminal, in mutmut.log.
+    with open(work / "mutmut.log", "w") as log:
+        code = subprocess.run(cmd, cwd=work, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
+    print(f"[mutate] {target}: mutmut exit {code} after {time.monotonic() - start:.0f} s", flush=True)
+    recheck(work, target, max_children)
+    print(summarise(work, target), flush=True)
+    return code
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="./arm mutate", description=__doc__.split("\n")[0])
+    parser.add_argument("target", nargs="?", choices=sorted(TARGETS),
+                        help="package to mutate (all if omitted)")
+    parser.add_argument("file", nargs="?", help="one module of the target, e.g. actuator")
+    parser.add_argument("--max-children", type=int, default=2, help="parallel mutant runs (2 cores here)")
+    parser.add_argument("--summary", action="store_true",
+                        help="only summarise the last (possibly interrupted) run, do not mutate")
+    parser.add_argument("--recheck-only", action="store_true",
+                        help="only rerun the last run's survivors in fresh processes, then summarise")
+    parser.add_argument("--match", default="", help="recheck only survivors whose name contains this")
+    parser.add_argument("--sample", type=int, default=0, help="recheck only a seeded sample of this many")
+    args = parser.parse_args(argv)
+    if not MUTMUT.exists():
+        sys.exit(f"{MUTMUT} is missing: ./arm mutate creates it")
+    targets = [args.target] if args.target else list(TARGETS)
+    if args.summary:
+        for t in targets:
+            work = ROOT / "build" / "mutate" / (f"{t}-{args.file}" if args.file else t)
+            print(summarise(work, t) if (work / "mutants").is_dir() else f"{t}: no run in {work}")
+        return 0
+    if args.recheck_only:
+        for t in targets:
+            work = ROOT / "build" / "mutate" / (f"{t}-{args.file}" if args.file else t)
+            recheck(work, t, args.max_children, args.match, args.sample)
+            print(summarise(work, t), flush=True)
+        return 0
+    codes = [run(t, args.file, args.max_children) for t in targets]
+    return max(codes)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
