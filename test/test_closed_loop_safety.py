@@ -5,6 +5,7 @@ about wall-clock silence), PUMA 560, driver at 500 Hz."""
 import time
 
 import numpy as np
+import pytest
 from closed_loop_rig import PUMA, Q0, trajectory_message
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.action import ActionClient
@@ -21,6 +22,9 @@ TIMEOUT = 0.3   # s, the driver's command timeout (a loaded 2-core machine stall
 FAR = [1.2, -1.2, 0.6, 0.8, 1.0, 1.0]
 
 
+# Real time by design (the timeout is wall-clock): at a load of 10 the controller cannot answer
+# every state and the driver brakes; one rerun, reported as such, separates that from a bug.
+@pytest.mark.flaky(reruns=1)
 def test_killed_controller_brakes_and_a_restarted_one_resynchronises(ros):
     model = RobotModel.from_yaml(PUMA)
     ros.start("sim_driver", {"robot": PUMA, "command_interface": "effort", "publish_rate": 500.0,

@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 from ros_harness import pick_domain_id
 from rosbags.highlevel import AnyReader
 
@@ -33,6 +34,9 @@ def run_demo(out, *args, timeout=600):
                           env=env, capture_output=True, text=True, timeout=timeout)
 
 
+# The whole suite plus the demo's own client on two cores: under heavy load the client's view of
+# the lockstep loop lags; one rerun, reported as such, separates that from a bug.
+@pytest.mark.flaky(reruns=1)
 def test_demo_runs_every_step_and_its_bag_reads_back_complete(tmp_path):
     out = tmp_path / "demo"
     done = run_demo(out, "--headless", "--lockstep")

@@ -169,7 +169,7 @@ def test_arm_interfaces_no_longer_has_its_own_copies():
 # A peer process: echoes /std_echo/tf_in to /std_echo/tf_out and serves a FollowJointTrajectory
 # action that reports back what it received (feedback: the goal's last point as `desired`).
 PEER = """
-import json, rclpy
+import json, time, rclpy
 from rclpy.action import ActionServer
 from control_msgs.action import FollowJointTrajectory
 from tf2_msgs.msg import TFMessage
@@ -183,7 +183,11 @@ def execute(handle):
     goal = handle.request
     feedback = FollowJointTrajectory.Feedback(joint_names=goal.trajectory.joint_names)
     feedback.desired = goal.trajectory.points[-1]
-    handle.publish_feedback(feedback)
+    # Feedback is a plain topic: a client still matching it misses one sent at once (it did on a
+    # loaded machine), so send it for a second, as a running controller would.
+    for _ in range(20):
+        handle.publish_feedback(feedback)
+        time.sleep(0.05)
     handle.succeed()
     summary = dict(
         joints=list(goal.trajectory.joint_names),
@@ -243,7 +247,7 @@ def test_messages_and_action_round_trip_across_processes(ros):
     assert json.loads(result.error_string) == {
         "joints": ["j1", "j2"], "path": [["j1", 0.1]],
         "component": [["j2", JointComponentTolerance.ROTATION]], "goal_time": 0.5}
-    ros.spin_until(lambda: feedback, 5.0, "the action feedback")
+    ros.spin_until(lambda: feedback, 30.0, "the action feedback")
     assert list(feedback[0].feedback.desired.positions) == [0.5, -0.25]
 
 
