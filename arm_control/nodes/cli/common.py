@@ -6,6 +6,7 @@ Exit codes: 0 success; 1 the suite answered with an error (or the robot file is 
 import math
 import os
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 OK, FAILED, USAGE, UNAVAILABLE = 0, 1, 2, 3
@@ -101,22 +102,18 @@ def check_answer(response, service):
         raise CliError(f"{service} answered {error_name(code.val)} ({code.val}): {message}", FAILED)
 
 
-def unavailable_message(service, executable, timeout):
+def unavailable_message(service, executable, timeout, kind="service"):
     domain = os.environ.get("ROS_DOMAIN_ID", "0 (unset)")
     scope = os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET (unset)")
-    return (f"no {service} service answered within {timeout:g} s on ROS_DOMAIN_ID={domain} "
+    return (f"no {service} {kind} answered within {timeout:g} s on ROS_DOMAIN_ID={domain} "
             f"(ROS_AUTOMATIC_DISCOVERY_RANGE={scope}). Start the suite with `arm_bringup` (or "
             f"`{executable}` alone; `ros2 run arm_suite {executable}` on a full ROS install) with the "
             "same ROS_DOMAIN_ID, or raise --timeout. See docs/readme/cli.md, troubleshooting.")
 
 
-def call_service(srv_type, service, request, timeout, executable, resend_after=3.0):
-    """Send `request` to `service` and return the response; CliError (exit 3) if nobody answers.
-
-    A request sent right after discovery can lose its response (rmw_fastrtps drops it when the
-    client's reader has not matched yet, ros2/rmw_fastrtps#467); the suite's services are pure
-    computations, so the request is re-sent after `resend_after` s of silence (None = never).
-    """
+@contextmanager
+def cli_node():
+    """(node, executor) in the CLI's own rclpy context, shut down on exit."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
@@ -130,12 +127,37 @@ def call_service(srv_type, service, request, timeout, executable, resend_after=3
                                  start_parameter_services=False)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
+        yield node, executor
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+def spin_until(executor, done, deadline, message):
+    """Spin until done() or the monotonic deadline (then CliError exit 3 with `message`)."""
+    while not done():
+        if time.monotonic() >= deadline:
+            raise CliError(message, UNAVAILABLE)
+        executor.spin_once(timeout_sec=0.05)
+
+
+def call_service(srv_type, service, request, timeout, executable, resend_after=3.0, settle=0.0):
+    """Send `request` to `service` and return the response; CliError (exit 3) if nobody answers.
+
+    A request sent right after discovery can lose its response (rmw_fastrtps drops it when the
+    client's reader has not matched yet, ros2/rmw_fastrtps#467); the suite's services are pure
+    computations, so the request is re-sent after `resend_after` s of silence (None = never).
+    A service whose answer depends on what it did before (set_mode's previous mode) is called
+    with resend_after=None and `settle` s of spinning after discovery, so the reader matches.
+    """
+    with cli_node() as (node, executor):
         client = node.create_client(srv_type, service)
         deadline = time.monotonic() + timeout
-        while not client.service_is_ready():
-            if time.monotonic() >= deadline:
-                raise CliError(unavailable_message(service, executable, timeout), UNAVAILABLE)
-            executor.spin_once(timeout_sec=0.05)
+        spin_until(executor, client.service_is_ready, deadline,
+                   unavailable_message(service, executable, timeout))
+        settled = time.monotonic() + settle
+        spin_until(executor, lambda: time.monotonic() >= settled, deadline + settle, "")
         while True:
             future = client.call_async(request)
             sent = time.monotonic()
@@ -149,7 +171,3 @@ def call_service(srv_type, service, request, timeout, executable, resend_after=3
                 executor.spin_once(timeout_sec=0.05)
             else:
                 return future.result()
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown(context=context)

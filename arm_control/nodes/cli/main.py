@@ -17,6 +17,8 @@ of the suite's own ROS interfaces, on the DDS domain of ROS_DOMAIN_ID.
 
   arm-suite fk --q 0 -0.5 0.3 0 0.4 0           # pose of the tool {T} in the base {B}
   arm-suite ik --xyz 0.5 0.15 0.3 --rpy 0 3.1416 0 --all   # every solution within the limits
+  arm-suite move --to 0.5 -0.8 0.5 0.3 0.6 0.4 --duration 2   # FollowJointTrajectory, waits
+  arm-suite estop                               # emergency stop of sim_driver (--release)
   arm-suite check config/robots/panda.yaml
   arm-suite COMMAND --help                      # options and an example
 
