@@ -23,7 +23,9 @@ def add_arguments(parser):
     for name, summary in (("info", "topics, types, counts, duration, size, compression"),
                           ("export", "fields of one topic to CSV, one row per message"),
                           ("recover", "make a killed recorder's bag readable again")):
-        p = sub.add_parser(name, help=summary, description=summary)
+        example = "\n".join(line for line in EXAMPLES.splitlines() if f" bag {name} " in line)
+        p = sub.add_parser(name, help=summary, description=summary, epilog="examples:\n" + example,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
         p.add_argument("bag", help="bag directory (or .mcap file for info/export)")
         # SUPPRESS: `arm-suite bag --json info X` keeps the --json given before the subcommand.
         p.add_argument("--json", action="store_true", default=argparse.SUPPRESS,

@@ -5,6 +5,7 @@ are forwarded to the recorder; its exit code is this command's. `arm-suite bag i
 reads it. The recorder's other parameters: `bag_recorder --help`.
 ros2 CLI equivalent: ros2 bag record -s mcap -o OUTPUT [TOPIC ...]   (or -a)
 """
+from arm_control.bag.writer import COMPRESSION  # pure (no rclpy): the recorder's own choices
 from arm_control.nodes.cli._node_process import run_node
 
 EXAMPLES = """\
@@ -16,7 +17,8 @@ EXAMPLES = """\
 def add_arguments(parser):
     parser.add_argument("output", help="bag directory to create (must not exist)")
     parser.add_argument("--topics", nargs="+", metavar="TOPIC", help="topics to record (default every topic)")
-    parser.add_argument("--compression", default="none", help="none | zstd | lz4 (as bag_recorder)")
+    parser.add_argument("--compression", default="none", choices=sorted(COMPRESSION),
+                        help="MCAP chunk compression (default none)")
 
 
 def run(args):
