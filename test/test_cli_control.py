@@ -41,6 +41,14 @@ def test_move_mode_estop_on_the_closed_loop_rig(ros):
     outside = no_traceback(run_cli(ros.env, "move", "--to", "9.0", *words(Q0[1:]), "--duration", "1",
                                    "--timeout", "30"))
     assert outside.returncode == 1 and "INVALID_GOAL" in outside.stderr, outside.stderr
+    # --via then --to, --no-wait: exits once accepted; the arm gets there on its own.
+    via = [0.4, -0.6, 0.2, 0.3, 0.3, 0.2]     # off the straight line TARGET -> Q0
+    sent = run_cli(ros.env, "move", "--via", *words(via), "--to", *words(Q0), "--duration", "1.0",
+                   "--no-wait", "--timeout", "30")
+    assert sent.returncode == 0 and "goal accepted" in sent.stdout, sent.stderr
+    ros.spin_until(lambda: np.allclose(rig.states[-1][1], Q0, atol=1e-2), 30.0, "/joint_states back at Q0")
+    closest = min(np.max(np.abs(q - via)) for _, q, _, _ in rig.states)
+    assert closest < 2e-2, f"the move never passed the via point (closest {closest:.3g} rad)"
     # mode: previous mode is the start-up computed_torque; an unknown mode is the controller's error.
     data = ok_json(run_cli(ros.env, "mode", "joint_pd", "--json", "--timeout", "30"))
     assert data["previous_mode"] == "computed_torque"
