@@ -109,7 +109,9 @@ def run(args):
                        f"{ACTION} sent no result within {args.timeout + 10 * args.duration:g} s")
         except KeyboardInterrupt:
             cancel = handle.cancel_goal_async()
-            spin_until(executor, cancel.done, time.monotonic() + 2.0, "cancel not confirmed")
+            until = time.monotonic() + 2.0   # report the interrupt even if the cancel is not confirmed
+            while not cancel.done() and time.monotonic() < until:
+                executor.spin_once(timeout_sec=0.05)
             raise
         answer = result.result().result
         measured.clear()          # a state measured after the result (none: no final error)
