@@ -112,18 +112,21 @@ def test_bag_info_export_and_play(ros, tmp_path):
     assert data["rows"] == 50 and len(csv.read_text().splitlines()) == 51
     missing = no_traceback(run_cli(ros.env, "bag", "info", str(tmp_path / "missing")))
     assert missing.returncode == 1 and "missing" in missing.stderr
-    # play: the messages reach a subscriber, and the player's exit code 0 is the command's.
+    # play --loop: the messages reach a subscriber however long discovery takes; SIGINT to
+    # arm-suite is forwarded and the player's exit code 0 is the command's.
     received = []
     ros.node.create_subscription(JointState, "/joint_states", received.append, 100)
-    player = subprocess.Popen([ARM_SUITE, "play", str(bag), "--rate", "0.5", "--delay", "1.5"], env=ros.env,
+    player = subprocess.Popen([ARM_SUITE, "play", str(bag), "--rate", "2", "--loop"], env=ros.env,
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
-        ros.spin_until(lambda: player.poll() is not None, 60.0, "the player to finish the bag")
-        ros.spin_until(lambda: len(received) > 0, 5.0, "played messages")
+        ros.spin_until(lambda: len(received) >= 10 or player.poll() is not None, 60.0, "played messages")
+        assert player.poll() is None, player.stdout.read()
+        player.send_signal(signal.SIGINT)
+        code = player.wait(timeout=30)
     finally:
         player.kill() if player.poll() is None else None
-    assert player.wait() == 0, player.stdout.read()
-    assert received[-1].position[1] == 1.0 + received[-1].header.stamp.nanosec
+    assert code == 0, player.stdout.read()
+    assert all(m.position[1] == 1.0 + m.header.stamp.nanosec for m in received)
 
 
 def test_record_until_sigint_leaves_a_readable_bag(ros, tmp_path):
