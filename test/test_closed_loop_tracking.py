@@ -24,7 +24,9 @@ def track(ros, controller, label):
     model = RobotModel.from_yaml(PUMA)
     rig = Rig(ros, controller=controller)
     samples = ruckig_move(model)
-    start = round((rig.now + 0.2) / LOCKSTEP) * LOCKSTEP       # a future stamp: the start is known
+    # A future stamp, so the start is known. Lockstep time runs as fast as the loop can while this
+    # process sends the goal: 3 s of simulated time is ahead of it even at a load of 10 (2.2 s seen).
+    start = round((rig.now + 3.0) / LOCKSTEP) * LOCKSTEP
     handle = rig.send(trajectory_message(model.joint_names, samples, start, every=5))   # 0.01 s points
     result = rig.result(handle)
     errors = tracking_errors(rig, samples, start)
