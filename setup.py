@@ -1,7 +1,7 @@
 """ament_python package arm_suite: pure math packages plus thin rclpy nodes."""
 import glob
 
-from setuptools import find_packages, setup
+from setuptools import Extension, find_packages, setup
 
 PACKAGE = "arm_suite"
 
@@ -22,6 +22,15 @@ NODES = {
     "arm-bag": "arm_control.bag.cli:main",
 }
 
+# Compiled kernels: every arm_kinematics/_native/<name>.cpp is the extension module
+# arm_kinematics._native.<name> (C++17, the CPython C API only; built in place by ./arm setup).
+NATIVE_KERNELS = [
+    Extension(f"arm_kinematics._native.{path[len('arm_kinematics/_native/'):-len('.cpp')]}", [path],
+              depends=glob.glob("arm_kinematics/_native/*.hpp"), language="c++",
+              extra_compile_args=["-std=c++17", "-O2", "-fno-math-errno"])
+    for path in sorted(glob.glob("arm_kinematics/_native/*.cpp"))
+]
+
 setup(
     name=PACKAGE,
     version="0.1.0",
@@ -35,6 +44,7 @@ setup(
         ("share/" + PACKAGE + "/config/joint_limits", glob.glob("config/joint_limits/*")),
         ("share/" + PACKAGE + "/launch", glob.glob("launch/*.py")),
     ],
+    ext_modules=NATIVE_KERNELS,
     install_requires=["setuptools"],
     zip_safe=True,
     maintainer="arm_suite developers",
