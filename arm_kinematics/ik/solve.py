@@ -24,6 +24,7 @@ import numpy as np
 
 from arm_kinematics.ik.chain import JointLimits, seed_distance, unique_rows
 from arm_kinematics.ik.goals import check_transform, goal_in_base, pose_errors, tip_attachment
+from arm_kinematics.ik.native import compiled_closed_form
 from arm_kinematics.ik.numeric import backend_for, solve_numeric
 from arm_kinematics.ik.parallel import parallel_axes_solver
 from arm_kinematics.ik.pieper import pieper_solver
@@ -70,9 +71,13 @@ class IKResult:
 
 
 class _ModelContext:
-    """What solve_ik derives from a model once: closed form, Pinocchio backend, limits, tips."""
+    """What solve_ik derives from a model once: closed form, Pinocchio backend, limits, tips.
 
-    def __init__(self, model):
+    ``compiled``: use the compiled closed form (``native``) when there is one; False keeps the
+    Python (textbook) formulation, see :func:`use_textbook_formulation`.
+    """
+
+    def __init__(self, model, compiled=True):
         if model.n == 3:
             self.closed_form, why_not = planar_3r_solver(model)
             self.closed_form_name = "planar_3r"
@@ -94,6 +99,10 @@ class _ModelContext:
         self.mid_limits = mid_limits(model.lower, model.upper)
         self.mid_limits.setflags(write=False)          # shared default seed: never modified
         self.mid_limits_list = self.mid_limits.tolist()
+        self.native = (compiled_closed_form(model, self.closed_form, self.closed_form_name, self.limits,
+                                            self.mid_limits, CLOSED_FORM_DUPLICATE)
+                       if compiled and self.closed_form is not None else None)
+        self.native_tips = {}   # tip name → the kernel's Tip, for tips on the last link
         self.tips = {}
         self.reach = {}     # tip → (centre, radius) of the ball it cannot leave
 
@@ -104,7 +113,10 @@ class _ModelContext:
             k, k_tip_T = tip_attachment(model, tip)
             inverse = None if np.array_equal(k_tip_T, np.eye(4)) else inverse_transform(k_tip_T)
             entry = self.tips[tip] = (k, self.backend.frame_id(tip), inverse)
-            self.reach[tip] = reach_ball(model, k, k_tip_T)
+            centre, radius = self.reach[tip] = reach_ball(model, k, k_tip_T)
+            if self.native is not None and k == model.n:
+                offset = None if inverse is None else np.asarray(k_tip_T, float)
+                self.native_tips[tip] = self.native.tip(offset, centre, radius)
         return entry
 
 
@@ -124,6 +136,15 @@ def _context(model):
         if context is None:
             context = _contexts[model] = _ModelContext(model)
         return context
+
+
+def use_textbook_formulation(model):
+    """From now on solve_ik answers for `model` with the Python closed forms (pieper.py,
+    parallel.py) and the Pinocchio FK check instead of the compiled kernel: the formulation the
+    kernel is a port of, for comparisons and benchmarks. Returns the new context."""
+    with _contexts_lock:
+        context = _contexts[model] = _ModelContext(model, compiled=False)
+    return context
 
 
 def analytic_solver(model):
@@ -172,6 +193,19 @@ def solve_ik(model, T_goal, seed=None, all_solutions=False, solver="auto", timeo
     ('SUCCESS', 'pieper', True, True)
     """
     start = time.perf_counter()
+    # The compiled closed form in one call (it checks the goal and the seed itself) when every
+    # other argument is plainly valid; anything else, or a goal or seed it refuses, takes the full
+    # path below, whose checks raise the ValueError naming the argument.
+    if ((solver == "auto" or solver == "analytic") and goal_frame == "base" and max_attempts is None
+            and type(tip) is str and type(timeout) is float and 0.0 < timeout < math.inf
+            and type(position_tolerance) is float and 0.0 < position_tolerance < math.inf
+            and type(orientation_tolerance) is float and 0.0 < orientation_tolerance < math.inf):
+        context = _contexts.get(model)
+        native = context.native_tips.get(tip) if context is not None else None
+        if native is not None:
+            out = native.solve(T_goal, seed, all_solutions, position_tolerance, orientation_tolerance)
+            if out[0] < _BAD_GOAL:
+                return _native_result(context.closed_form_name, out, start)
     T_goal = check_transform(T_goal, "T_goal")
     if solver not in SOLVERS:
         raise ValueError(f"solver: must be one of {', '.join(SOLVERS)}, got {solver!r}")
@@ -214,11 +248,11 @@ def solve_ik(model, T_goal, seed=None, all_solutions=False, solver="auto", timeo
     distance = beyond_reach(centre, radius, B_G_T[:3, 3], position_tolerance)
     if distance is not None:
         name = context.closed_form_name if closed_form is not None and solver != "numeric" else "numeric"
-        return IKResult(False, NO_IK_SOLUTION, None, [], math.inf, math.inf, name,
-                        time.perf_counter() - start,
-                        f"the goal is out of reach: {distance:.4g} m from the base of joint 1, "
-                        f"the arm reaches at most {radius:.4g} m",
-                        details={"reach_radius": radius, "goal_distance": distance})
+        return _out_of_reach(name, distance, radius, start)
+    native = context.native_tips.get(tip) if solver != "numeric" else None
+    out = native.solve(B_G_T, seed_list, all_solutions, *tolerances) if native is not None else (_BAD_GOAL,)
+    if out[0] < _BAD_GOAL:
+        return _native_result(context.closed_form_name, out, start)
     if closed_form is not None and k == model.n and solver != "numeric":
         B_N_T = B_G_T if tip_k_T is None else B_G_T @ tip_k_T        # F14: the goal for {N}
         result = _closed_form(context, frame_id, B_G_T, B_N_T, seed, all_solutions, tolerances, seed_list)
@@ -229,6 +263,43 @@ def solve_ik(model, T_goal, seed=None, all_solutions=False, solver="auto", timeo
             result.details["why_not_analytic"] = context.why_not_closed_form
     result.solve_time = time.perf_counter() - start
     return result
+
+
+def _out_of_reach(name, distance, radius, start):
+    return IKResult(False, NO_IK_SOLUTION, None, [], math.inf, math.inf, name, time.perf_counter() - start,
+                    f"the goal is out of reach: {distance:.4g} m from the base of joint 1, "
+                    f"the arm reaches at most {radius:.4g} m",
+                    details={"reach_radius": radius, "goal_distance": distance})
+
+
+_SOLVED, _OUT_OF_REACH, _NO_CANDIDATE, _NONE_FITS, _BAD_GOAL = range(5)   # analytic_ik's codes
+_COUNTS = [f"{k} solution(s)" for k in range(33)]
+
+
+def _native_result(name, out, start):
+    """The IKResult of the compiled closed form's answer `out` (see analytic_ik_solve.hpp)."""
+    code, elapsed = out[0], time.perf_counter() - start
+    if code == _SOLVED:
+        _, q, solutions, ep, eo, candidates, outside = out
+        return IKResult(True, SUCCESS, q, solutions, ep, eo, name, elapsed, _COUNTS[len(solutions)],
+                        details={"candidates": candidates, "outside_limits": outside})
+    if code == _OUT_OF_REACH:
+        return _out_of_reach(name, out[1], out[2], start)
+    if code == _NO_CANDIDATE:
+        return IKResult(False, NO_IK_SOLUTION, None, [], math.inf, math.inf, name, elapsed,
+                        _NO_CANDIDATE_MESSAGE)
+    _, reaching, candidates, outside = out
+    return IKResult(False, NO_IK_SOLUTION, None, [], math.inf, math.inf, name, elapsed,
+                    _none_fits_message(reaching),
+                    details={"candidates": candidates, "outside_limits": outside})
+
+
+_NO_CANDIDATE_MESSAGE = "the goal is out of reach (no closed-form candidate)"
+
+
+def _none_fits_message(reaching):
+    return (f"{reaching} candidate(s) reach the goal, none within the joint limits" if reaching
+            else "no closed-form candidate reaches the goal within the tolerances")
 
 
 def _nearest_pieper(context, frame_id, B_G_T, B_N_T, s, tolerances):
@@ -278,8 +349,7 @@ def _closed_form(context, frame_id, B_G_T, B_N_T, seed, all_solutions, tolerance
             return result
     candidates = context.closed_form.solve(B_N_T, seed_list)
     if not candidates:
-        return IKResult(False, NO_IK_SOLUTION, None, [], math.inf, math.inf, name, 0.0,
-                        "the goal is out of reach (no closed-form candidate)")
+        return IKResult(False, NO_IK_SOLUTION, None, [], math.inf, math.inf, name, 0.0, _NO_CANDIDATE_MESSAGE)
     ranked, outside = context.limits.rank(candidates, seed_list)      # wrap_into_limits
     solutions, kept, errors = [], [], None
     fk, (position_tolerance, orientation_tolerance) = backend.fk, tolerances
@@ -297,10 +367,8 @@ def _closed_form(context, frame_id, B_G_T, B_N_T, seed, all_solutions, tolerance
     details = {"candidates": len(candidates), "outside_limits": outside}
     if not solutions:
         reaching = sum(1 for c in candidates if _reaches(backend, frame_id, np.array(c), B_G_T, tolerances))
-        message = (f"{reaching} candidate(s) reach the goal, none within the joint limits" if reaching
-                   else "no closed-form candidate reaches the goal within the tolerances")
-        return IKResult(False, NO_IK_SOLUTION, None, [], math.inf, math.inf, name, 0.0, message,
-                        details=details)
+        return IKResult(False, NO_IK_SOLUTION, None, [], math.inf, math.inf, name, 0.0,
+                        _none_fits_message(reaching), details=details)
     return IKResult(True, SUCCESS, solutions[0].copy(), solutions, errors[0], errors[1], name, 0.0,
                     f"{len(solutions)} solution(s)", details=details)
 
