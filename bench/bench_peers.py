@@ -1,7 +1,10 @@
 """This project next to its peers, on the same goals in one run (`./arm bench peers`).
 
 * EAIK (Ostermeier et al., subproblem decomposition in C++ called from Python): every closed-form
-  solution of the PUMA 560 and the UR5, against ``solve_ik(..., all_solutions=True)``.
+  solution of the PUMA 560 and the UR5, against ``solve_ik(..., all_solutions=True)`` (the compiled
+  kernel ``arm_kinematics._native.analytic_ik``). Printed with it: the Python formulation the kernel
+  ports (``use_textbook_formulation``), the kernel's closed form alone, and EAIK as a backend (its
+  solutions through the kernel's limits, FK check and ranking, as solve_ik would use it).
 * The Robotics Toolbox's ``ik_LM`` (C++, Levenberg–Marquardt with restarts) on the UR5 URDF and the
   Panda (this project's URDF export of panda.yaml), TRAC-IK protocol (uniform goals within the
   limits, mid-limit seed, 5 ms, 1e-5 m / rad), against ``solve_ik(solver="numeric")``.
@@ -18,9 +21,10 @@ import time
 import numpy as np
 
 from arm_kinematics import RobotModel
-from arm_kinematics.ik import analytic_solver, solve_ik
+from arm_kinematics.ik import solve_ik
 from arm_kinematics.ik.goals import pose_errors
 from arm_kinematics.ik.parallel import _poe
+from arm_kinematics.ik.solve import _context, _native_result, use_textbook_formulation
 from bench.bench_ik import ROBOTS, TIMEOUT, TOLERANCE
 from bench.marks import mark
 
@@ -69,7 +73,9 @@ def analytic_peer(name):
     fk_error = max(np.abs(bot.fwdKin(q) - T).max() for q, T in zip(Q[:100], eaik_goals[:100], strict=True))
     print(f"peers.{name}.eaik_fk_vs_ours: {fk_error:.1e} (same model if ~1e-15)")
     solve_ik(model, goals[0], all_solutions=True)
-    ours_found, theirs_found, ours_t, theirs_t, counts = 0, 0, [], [], []
+    tip = _context(model).native_tips["tool"]           # the kernel's entry that solve_ik calls
+    kind = _context(model).closed_form_name
+    ours_found, theirs_found, ours_t, theirs_t, backend_t, counts = 0, 0, [], [], [], []
     for q, T, Te in zip(Q, goals, eaik_goals, strict=True):
         start = time.perf_counter()
         r = solve_ik(model, T, all_solutions=True)
@@ -77,15 +83,25 @@ def analytic_peer(name):
         start = time.perf_counter()
         s = bot.IK(Te)
         theirs_t.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        eaik_backend(bot, tip, T, Te, kind)
+        backend_t.append(time.perf_counter() - start)
         ours_found += _same_modulo_turns(model, r.solutions, q)
         theirs_found += _same_modulo_turns(model, s.Q[~np.asarray(s.is_LS, bool)], q)
         counts.append((len(r.solutions), int(np.sum(~np.asarray(s.is_LS, bool)))))
-    solver, kind, _ = analytic_solver(model)
-    raw = []
+    kernel, raw = _context(model).native, []
     for T in wrist[:200]:
         start = time.perf_counter()
-        solver.solve(T, [0.0] * 6)
+        kernel.candidates(T, [0.0] * 6)
         raw.append(time.perf_counter() - start)
+    textbook = RobotModel.from_yaml(ROBOTS / f"{name}.yaml")
+    use_textbook_formulation(textbook)
+    solve_ik(textbook, goals[0], all_solutions=True)
+    python_t = []
+    for T in goals[:200]:
+        start = time.perf_counter()
+        solve_ik(textbook, T, all_solutions=True)
+        python_t.append(time.perf_counter() - start)
     ours, theirs = 1e6 * np.mean(ours_t), 1e6 * np.mean(theirs_t)
     c = np.array(counts).mean(axis=0)
     print(f"peers.{name}.all_solutions.median_ours_eaik: {1e6 * np.median(ours_t):.1f} us, "
@@ -97,7 +113,21 @@ def analytic_peer(name):
     print(f"peers.{name}.all_solutions.ratio_ours_over_eaik: {ours / theirs:.2f} x  "
           f"{mark(ours / theirs, 2.0, 'x')}")
     print(f"peers.{name}.closed_form_only.ours: {1e6 * np.mean(raw):.1f} us mean "
-          f"(the {kind} solver alone: no limits, no FK check)")
+          f"(the compiled {kind} solver alone: no limits, no FK check, answers as Python lists)")
+    print(f"peers.{name}.all_solutions.python_formulation: {1e6 * np.mean(python_t):.1f} us mean "
+          f"(the Python formulation the kernel ports, 200 goals)")
+    backend = 1e6 * np.mean(backend_t)
+    print(f"peers.{name}.all_solutions.eaik_as_backend: {backend:.1f} us mean "
+          f"({1e6 * np.median(backend_t):.1f} us median), {backend / ours:.2f} x ours (EAIK's solutions "
+          f"through the kernel's limits, FK check and ranking)")
+
+
+def eaik_backend(bot, tip, T, Te, name):
+    """solve_ik's all-solutions answer with EAIK as the closed form: its solutions (not least squares)
+    through the kernel's wrap into the limits, FK check, duplicates, ranking, and the IKResult."""
+    s = bot.IK(Te)
+    Q = np.ascontiguousarray(s.Q[~np.asarray(s.is_LS, bool)])
+    return _native_result(name, tip.rank(T, None, True, TOLERANCE, TOLERANCE, Q), time.perf_counter())
 
 
 def numeric_peer(name):

@@ -1,4 +1,5 @@
 // Tip.solve: solve_ik's closed-form path in one call (included by analytic_ik.cpp only).
+// Tip.rank: the same for candidates from another solver.
 //
 // solve(T_goal, seed, all_solutions, position_tolerance, orientation_tolerance) returns
 //   (SOLVED, q, solutions, position_error, orientation_error, candidates, outside_limits)
@@ -66,47 +67,59 @@ static PyObject* code_only(Code code) {
     return code_tuples[code];
 }
 
-static PyObject* tip_solve(TipObject* self, PyObject* const* args, Py_ssize_t nargs) {
-    if (nargs != 5) {
-        PyErr_SetString(PyExc_TypeError,
-                        "solve(T_goal, seed, all_solutions, position_tolerance, orientation_tolerance)");
-        return nullptr;
+// The arguments shared by solve and rank, checked: nullptr and a code tuple in *refusal when the
+// goal or the seed is not what the kernel reads (the caller's Python checks then say why).
+struct Request {
+    double G[16], seed[6], position_tolerance, orientation_tolerance;
+    int all_solutions;
+};
+
+static bool parse_request(TipObject* self, PyObject* const* args, Request& R, PyObject** refusal) {
+    const Kernel& K = *self->owner->kernel;
+    const int n = K.chain.n;
+    *refusal = nullptr;
+    if (!read_doubles(args[0], 2, 4, 4, R.G) || !K.chain.valid_transform(R.G)) {
+        *refusal = code_only(BAD_GOAL);
+        return false;
     }
+    if (args[1] == Py_None) {
+        std::memcpy(R.seed, K.mid, sizeof(R.seed));
+    } else {
+        double sum = 0.0;
+        bool ok = read_doubles(args[1], 1, n, 1, R.seed);
+        for (int i = 0; ok && i < n; ++i) sum += R.seed[i];
+        if (!ok || !std::isfinite(sum)) {
+            *refusal = code_only(BAD_SEED);
+            return false;
+        }
+    }
+    R.all_solutions = PyObject_IsTrue(args[2]);
+    R.position_tolerance = PyFloat_AsDouble(args[3]);
+    R.orientation_tolerance = PyFloat_AsDouble(args[4]);
+    return !(R.all_solutions < 0 || PyErr_Occurred());
+}
+
+// goals.pose_errors of the tip at the configuration whose ^B_N T is T_N, against the goal.
+static bool reaches(const TipObject* self, const Request& R, const double T_N[16], double* ep, double* eo) {
+    double T_tip[16];
+    if (!self->plain) compose(T_N, self->tip, T_tip);
+    pose_errors(self->plain ? T_N : T_tip, R.G, ep, eo);
+    return *ep <= R.position_tolerance && *eo <= R.orientation_tolerance;
+}
+
+// Candidates -> the answer: wrap_into_limits, a stable insertion sort by seed distance (ties keep
+// their order), then the FK check in that order; with all_solutions, branches meeting at a
+// singularity (within the duplicate tolerance in every joint) count once, the nearest kept.
+static PyObject* rank_and_check(const TipObject* self, const Request& R, const double (*raw)[6], int count) {
     const Kernel& K = *self->owner->kernel;
     const Chain& chain = K.chain;
     const int n = chain.n;
-    double G[16], seed[6];
-    if (!read_doubles(args[0], 2, 4, 4, G) || !chain.valid_transform(G)) return code_only(BAD_GOAL);
-    if (args[1] == Py_None) {
-        std::memcpy(seed, K.mid, sizeof(seed));
-    } else {
-        if (!read_doubles(args[1], 1, n, 1, seed)) return code_only(BAD_SEED);
-        double sum = 0.0;
-        for (int i = 0; i < n; ++i) sum += seed[i];
-        if (!std::isfinite(sum)) return code_only(BAD_SEED);
-    }
-    int all_solutions = PyObject_IsTrue(args[2]);
-    double position_tolerance = PyFloat_AsDouble(args[3]), orientation_tolerance = PyFloat_AsDouble(args[4]);
-    if (all_solutions < 0 || PyErr_Occurred()) return nullptr;
-    // reach.beyond_reach: the goal's distance from the ball's centre
-    double x = G[3] - self->centre[0], y = G[7] - self->centre[1], z = G[11] - self->centre[2];
-    double distance = std::sqrt(x * x + y * y + z * z);
-    if (distance > self->radius * (1.0 + BOUND_SLACK) + position_tolerance)
-        return Py_BuildValue("(idd)", OUT_OF_REACH, distance, self->radius);
-    double B_N_T[16];                                   // F14: the goal for {N}
-    if (self->plain)
-        std::memcpy(B_N_T, G, sizeof(G));
-    else
-        compose(G, self->tip_inv, B_N_T);
-    double raw[MAX_CANDIDATES][6];
-    int count = K.candidates(B_N_T, seed, raw);
     if (count == 0) return code_only(NO_CANDIDATE);
-    // wrap_into_limits, then a stable insertion sort by seed distance (ties keep their order)
     double wrapped[MAX_CANDIDATES][6], distances[MAX_CANDIDATES];
     int order[MAX_CANDIDATES], ranked = 0, outside = 0;
     for (int c = 0; c < count; ++c) {
         double d;
-        if (!chain.wrap(raw[c], seed, wrapped[c], &d)) {
+        if (!chain.wrap(raw[c], R.seed, wrapped[c], &d)) {
             ++outside;
             continue;
         }
@@ -118,23 +131,19 @@ static PyObject* tip_solve(TipObject* self, PyObject* const* args, Py_ssize_t na
         }
         order[at] = c;
     }
-    // the FK check against both tolerances; with all_solutions, branches meeting at a singularity
-    // (within the duplicate tolerance in every joint) count once, the nearest kept
-    double kept[MAX_CANDIDATES][6], ep = INFINITY, eo = INFINITY, T_N[16], T_tip[16];
+    double kept[MAX_CANDIDATES][6], ep = INFINITY, eo = INFINITY, T_N[16];
     double partial[MAX_CANDIDATES][7][12];            // the FK's partial products per candidate
     int found = 0, computed[MAX_CANDIDATES], n_computed = 0;
     for (int r = 0; r < ranked; ++r) {
         const double* q = wrapped[order[r]];
-        if (all_solutions) {
-            bool duplicate = false;
-            for (int k = 0; k < found && !duplicate; ++k) {
-                bool same = true;
-                for (int j = 0; j < n && same; ++j) same = std::fabs(q[j] - kept[k][j]) <= K.duplicate;
-                duplicate = same;
-            }
-            if (duplicate) continue;
+        bool duplicate = false;
+        for (int k = 0; R.all_solutions && k < found && !duplicate; ++k) {
+            bool same = true;
+            for (int j = 0; j < n && same; ++j) same = std::fabs(q[j] - kept[k][j]) <= K.duplicate;
+            duplicate = same;
         }
-        // joints 1..depth equal to those of a candidate checked before: its partial product
+        if (duplicate) continue;
+        // joints 1..depth equal to those of a candidate checked before: start from its product
         int depth = 0, from = -1;
         for (int k = 0; k < n_computed; ++k) {
             const double* other = wrapped[computed[k]];
@@ -153,33 +162,84 @@ static PyObject* tip_solve(TipObject* self, PyObject* const* args, Py_ssize_t na
         chain.fk_from(q, depth, P);
         computed[n_computed++] = order[r];
         chain.finish(P[n], T_N);
-        if (!self->plain) compose(T_N, self->tip, T_tip);
         double e_position, e_orientation;
-        pose_errors(self->plain ? T_N : T_tip, G, &e_position, &e_orientation);
-        if (e_position <= position_tolerance && e_orientation <= orientation_tolerance) {
+        if (reaches(self, R, T_N, &e_position, &e_orientation)) {
             std::memcpy(kept[found], q, sizeof(kept[0]));
             if (found++ == 0) {
                 ep = e_position;
                 eo = e_orientation;
             }
-            if (!all_solutions) break;
+            if (!R.all_solutions) break;
         }
     }
     if (found == 0) {
         int reaching = 0;                               // candidates that reach, ignoring the limits
         for (int c = 0; c < count; ++c) {
-            chain.fk(raw[c], T_N);
-            if (!self->plain) compose(T_N, self->tip, T_tip);
             double e_position, e_orientation;
-            pose_errors(self->plain ? T_N : T_tip, G, &e_position, &e_orientation);
-            reaching += e_position <= position_tolerance && e_orientation <= orientation_tolerance;
+            chain.fk(raw[c], T_N);
+            reaching += reaches(self, R, T_N, &e_position, &e_orientation);
         }
         return Py_BuildValue("(iiii)", NONE_FITS, reaching, count, outside);
     }
     return answer(kept, found, n, ep, eo, count, outside);
 }
 
+static PyObject* tip_solve(TipObject* self, PyObject* const* args, Py_ssize_t nargs) {
+    if (nargs != 5) {
+        PyErr_SetString(PyExc_TypeError,
+                        "solve(T_goal, seed, all_solutions, position_tolerance, orientation_tolerance)");
+        return nullptr;
+    }
+    Request R;
+    PyObject* refusal;
+    if (!parse_request(self, args, R, &refusal)) return refusal;
+    // reach.beyond_reach: the goal's distance from the ball's centre
+    double x = R.G[3] - self->centre[0], y = R.G[7] - self->centre[1], z = R.G[11] - self->centre[2];
+    double distance = std::sqrt(x * x + y * y + z * z);
+    if (distance > self->radius * (1.0 + BOUND_SLACK) + R.position_tolerance)
+        return Py_BuildValue("(idd)", OUT_OF_REACH, distance, self->radius);
+    double B_N_T[16], raw[MAX_CANDIDATES][6];           // F14: the goal for {N}
+    if (self->plain)
+        std::memcpy(B_N_T, R.G, sizeof(B_N_T));
+    else
+        compose(R.G, self->tip_inv, B_N_T);
+    int count = self->owner->kernel->candidates(B_N_T, R.seed, raw);
+    return rank_and_check(self, R, raw, count);
+}
+
+// rank(T_goal, seed, all_solutions, position_tolerance, orientation_tolerance, candidates): the
+// same answer for candidates found elsewhere (a (k, 6) float64 array, k <= 32), e.g. another
+// solver's; the bench uses it to time EAIK as a backend.
+static PyObject* tip_rank(TipObject* self, PyObject* const* args, Py_ssize_t nargs) {
+    Request R;
+    PyObject* refusal;
+    if (nargs != 6) {
+        PyErr_SetString(PyExc_TypeError, "rank(T_goal, seed, all_solutions, position_tolerance, "
+                                         "orientation_tolerance, candidates)");
+        return nullptr;
+    }
+    if (!parse_request(self, args, R, &refusal)) return refusal;
+    Py_buffer view;
+    if (PyObject_GetBuffer(args[5], &view, PyBUF_RECORDS_RO) != 0) return nullptr;
+    bool ok = view.ndim == 2 && view.shape[1] == 6 && view.shape[0] <= MAX_CANDIDATES && view.itemsize == 8 &&
+              view.format && std::strcmp(view.format, "d") == 0;
+    int count = ok ? static_cast<int>(view.shape[0]) : 0;
+    double raw[MAX_CANDIDATES][6];
+    for (int i = 0; i < count; ++i)
+        for (int j = 0; j < 6; ++j)
+            std::memcpy(&raw[i][j], static_cast<const char*>(view.buf) + i * view.strides[0] + j * view.strides[1], 8);
+    PyBuffer_Release(&view);
+    if (!ok) {
+        PyErr_SetString(PyExc_ValueError, "rank: candidates must be a (k, 6) float64 array, k <= 32");
+        return nullptr;
+    }
+    return rank_and_check(self, R, raw, count);
+}
+
 static PyMethodDef tip_methods[] = {
     {"solve", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)(void)>(tip_solve)), METH_FASTCALL,
      "solve(T_goal, seed, all_solutions, position_tolerance, orientation_tolerance): see analytic_ik_solve.hpp."},
+    {"rank", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)(void)>(tip_rank)), METH_FASTCALL,
+     "rank(T_goal, seed, all_solutions, position_tolerance, orientation_tolerance, candidates): "
+     "solve's answer for given candidates."},
     {nullptr, nullptr, 0, nullptr}};

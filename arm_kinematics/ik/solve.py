@@ -5,12 +5,23 @@ joints with a spherical wrist, subproblem decomposition (:mod:`arm_kinematics.ik
 for six revolute joints with axes 2-3-4 or 3-4-5 parallel (the UR family), the planar 3R
 solution for three parallel axes — and the numeric Levenberg–Marquardt solver otherwise.
 Closed-form candidates are moved into the joint limits by ±2π where possible (others are
-dropped), checked by FK (Pinocchio, the independent chain of
-:mod:`arm_kinematics.pinocchio_model`) against both tolerances, and ranked by distance to the
-seed (Euclidean in joint space, 1 rad counted as 1 m; see
-:func:`arm_kinematics.ik.chain.seed_distance`). "No solution" is a status, never an exception;
-malformed input raises ValueError naming the argument. A goal outside the model's reach ball
-(:mod:`arm_kinematics.ik.reach`) is NO_IK_SOLUTION before any solver runs.
+dropped), checked by FK against both tolerances, and ranked by distance to the seed (Euclidean
+in joint space, 1 rad counted as 1 m; see :func:`arm_kinematics.ik.chain.seed_distance`). "No
+solution" is a status, never an exception; malformed input raises ValueError naming the
+argument. A goal outside the model's reach ball (:mod:`arm_kinematics.ik.reach`) is
+NO_IK_SOLUTION before any solver runs.
+
+Pieper's and the parallel-axes closed forms run compiled by default: one call into
+``arm_kinematics._native.analytic_ik`` (:mod:`arm_kinematics.ik.native`) checks the goal and
+the seed, solves, wraps, checks every solution by FK (the product of exponentials: a second
+formulation, not the DH product) and ranks. The Python formulation (pieper.py, parallel.py,
+the FK check by Pinocchio, the independent chain of :mod:`arm_kinematics.pinocchio_model`)
+stays; it answers when the kernel is not built (one warning) or after
+:func:`use_textbook_formulation`, and the tests compare the two on 10,000 goals per robot file.
+Own kernel, not EAIK as a backend, by measurement (``./arm bench peers``, docs/bench.md): all
+solutions 1.3–1.6× EAIK's call (PUMA 560, UR5; target ≤ 2×), where EAIK's solutions put through
+the same limits, FK check and ranking take ~2× this path (EAIK's call plus that part), and a
+binary wheel per CPython version would join the runtime.
 """
 import math
 import threading
