@@ -4,7 +4,9 @@ For each arm: N configurations uniform within the joint limits (seeded) → FK �
 the mid-limit seed with a 5 ms timeout and 1e-5 tolerance (m and rad); success rate and mean /
 median / p99 of the wall-clock solve time. Arms: the PUMA 560 (closed form and numeric), the
 Panda (7 joints) and the UR5. The published anchors (TRAC-IK's C++ solver and KDL, their
-machine) are printed on the same lines for comparison; this is Python on this machine.
+machine) are printed on the same lines for comparison. The analytic cases time the public
+solve_ik, which runs the compiled closed form (arm_kinematics._native.analytic_ik); the numeric
+ones the Levenberg–Marquardt solver.
 
     ./arm bench ik                       # N = 10,000
     ARM_BENCH_IK_SAMPLES=1000 ./arm bench ik

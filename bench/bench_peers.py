@@ -112,6 +112,11 @@ def analytic_peer(name):
           f"{100.0 * theirs_found / SAMPLES:.2f} %, {c[1]:.2f} solutions (no limits)")
     print(f"peers.{name}.all_solutions.ratio_ours_over_eaik: {ours / theirs:.2f} x  "
           f"{mark(ours / theirs, 2.0, 'x')}")
+    ours_cpu, theirs_cpu = cpu_time_per_call(lambda T: solve_ik(model, T, all_solutions=True), goals,
+                                             bot.IK, eaik_goals)
+    print(f"peers.{name}.all_solutions.cpu_time_ours_eaik: {ours_cpu:.1f} us, {theirs_cpu:.1f} us per call, "
+          f"{ours_cpu / theirs_cpu:.2f} x (thread CPU time of whole sweeps, best of {CPU_SWEEPS}: a "
+          f"preempted call does not count its wait)")
     print(f"peers.{name}.closed_form_only.ours: {1e6 * np.mean(raw):.1f} us mean "
           f"(the compiled {kind} solver alone: no limits, no FK check, answers as Python lists)")
     print(f"peers.{name}.all_solutions.python_formulation: {1e6 * np.mean(python_t):.1f} us mean "
@@ -120,6 +125,25 @@ def analytic_peer(name):
     print(f"peers.{name}.all_solutions.eaik_as_backend: {backend:.1f} us mean "
           f"({1e6 * np.median(backend_t):.1f} us median), {backend / ours:.2f} x ours (EAIK's solutions "
           f"through the kernel's limits, FK check and ranking)")
+
+
+CPU_SWEEPS = 5
+
+
+def cpu_time_per_call(ours, our_goals, theirs, their_goals):
+    """Mean thread CPU time per call (us) of each side, sweeping all goals, the sweeps alternating.
+
+    On a shared machine the wall-clock mean counts every preemption of a few ms in full; the
+    thread's CPU time does not, so this is close to the mean a quiet machine would give.
+    """
+    best = [np.inf, np.inf]
+    for _ in range(CPU_SWEEPS):
+        for side, (call, goals) in enumerate(((ours, our_goals), (theirs, their_goals))):
+            start = time.thread_time()
+            for T in goals:
+                call(T)
+            best[side] = min(best[side], time.thread_time() - start)
+    return 1e6 * best[0] / len(our_goals), 1e6 * best[1] / len(their_goals)
 
 
 def eaik_backend(bot, tip, T, Te, name):

@@ -22,6 +22,11 @@ remainder R_2 (p_23 + R_3 p_34) = R_1ᵀ p_16 − p_12 − R_234 (p_45 + R_5 p_5
 two solutions) and subproblem 1 (q_2): up to 8 solutions. An arm with axes 3, 4, 5 parallel is
 solved as the chain read backwards (T⁻¹, axes R_Mᵀ h_i through M⁻¹ p_i, q → −q), where they are
 axes 2, 3, 4. Pure Python floats: at this size a numpy call costs more than the arithmetic.
+
+This is the textbook formulation. solve_ik runs its compiled port
+(arm_kinematics/_native/analytic_ik_parallel.hpp, built from this solver's constants by
+:mod:`arm_kinematics.ik.native`) unless the kernel is not built; the tests compare the two
+(test/test_ik_native.py).
 """
 import math
 

@@ -21,6 +21,11 @@ atan2. The wrist (as Craig's PUMA solution, §4.7, but for any angles α3, α4, 
 Rx(α3)ᵀ ^3_6R = Rz(θ4) Rx(α4) Rz(θ5) Rx(α5) Rz(θ6) — a Z-X-Z-like Euler set with two
 branches (the wrist flip). Up to 4 × 2 = 8 solutions. Degenerate configurations (shoulder,
 wrist singularity) take the free angle from the seed.
+
+This is the textbook formulation. solve_ik runs its compiled port
+(arm_kinematics/_native/analytic_ik_pieper.hpp, built from this solver's constants by
+:mod:`arm_kinematics.ik.native`) unless the kernel is not built; the tests compare the two
+(test/test_ik_native.py).
 """
 import math
 

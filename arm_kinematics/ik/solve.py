@@ -208,13 +208,18 @@ def solve_ik(model, T_goal, seed=None, all_solutions=False, solver="auto", timeo
     # other argument is plainly valid; anything else, or a goal or seed it refuses, takes the full
     # path below, whose checks raise the ValueError naming the argument.
     if ((solver == "auto" or solver == "analytic") and goal_frame == "base" and max_attempts is None
-            and type(tip) is str and type(timeout) is float and 0.0 < timeout < math.inf
-            and type(position_tolerance) is float and 0.0 < position_tolerance < math.inf
-            and type(orientation_tolerance) is float and 0.0 < orientation_tolerance < math.inf):
+            and type(tip) is str and type(timeout) is float and 0.0 < timeout < _INF
+            and type(position_tolerance) is float and 0.0 < position_tolerance < _INF
+            and type(orientation_tolerance) is float and 0.0 < orientation_tolerance < _INF):
         context = _contexts.get(model)
         native = context.native_tips.get(tip) if context is not None else None
         if native is not None:
             out = native.solve(T_goal, seed, all_solutions, position_tolerance, orientation_tolerance)
+            if out[0] == _SOLVED:                   # the usual answer, built here (no call more)
+                _, q, solutions, ep, eo, candidates, outside = out
+                return IKResult(True, SUCCESS, q, solutions, ep, eo, context.closed_form_name,
+                                time.perf_counter() - start, _COUNTS[len(solutions)],
+                                details={"candidates": candidates, "outside_limits": outside})
             if out[0] < _BAD_GOAL:
                 return _native_result(context.closed_form_name, out, start)
     T_goal = check_transform(T_goal, "T_goal")
@@ -284,6 +289,7 @@ def _out_of_reach(name, distance, radius, start):
 
 
 _SOLVED, _OUT_OF_REACH, _NO_CANDIDATE, _NONE_FITS, _BAD_GOAL = range(5)   # analytic_ik's codes
+_INF = math.inf
 _COUNTS = [f"{k} solution(s)" for k in range(33)]
 
 
