@@ -13,7 +13,9 @@ namespace analytic_ik {
 constexpr double TWO_PI = 2.0 * M_PI;
 
 // Python's float modulo for m > 0: the result has the sign of m (floatobject.c float_rem).
+// x in [0, m) is its own remainder (fmod returns it unchanged): no fmod call then.
 inline double py_mod(double x, double m) {
+    if (x >= 0.0 && x < m) return x;
     double r = std::fmod(x, m);
     if (r != 0.0) {
         if (r < 0.0) r += m;
