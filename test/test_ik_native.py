@@ -237,3 +237,19 @@ def test_without_the_kernel_the_python_formulation_answers_after_one_warning(mon
         warnings.simplefilter("always")
         assert solve_ik(other, other.fk(np.full(6, 0.3)), all_solutions=True).solver_used == "parallel_axes"
     assert _context(other).native is None and not [w for w in caught if "analytic_ik" in str(w.message)]
+
+
+def test_rank_of_given_candidates_is_solve():
+    """Tip.rank (candidates from elsewhere, e.g. another solver) answers as solve does."""
+    m = load(ROBOTS / "ur5.yaml")
+    context = _context(m)
+    solve_ik(m, m.fk(np.zeros(6)))
+    tip = context.native_tips["tool"]
+    for q in sample(m, np.random.default_rng(12), 200):
+        T = m.fk(q)
+        candidates = np.array(context.native.candidates(T, context.mid_limits_list))
+        solved, ranked = tip.solve(T, None, True, 1e-5, 1e-5), tip.rank(T, None, True, 1e-5, 1e-5, candidates)
+        assert solved[0] == ranked[0] == 0 and solved[3:] == ranked[3:]
+        assert np.array_equal(np.array(solved[2]), np.array(ranked[2]))
+    with pytest.raises(ValueError, match="rank: candidates"):
+        tip.rank(T, None, True, 1e-5, 1e-5, np.zeros((3, 5)))

@@ -158,6 +158,7 @@ static PyMethodDef closed_form_methods[] = {
      "tip(N_tip_T or None, centre, radius): a Tip solving for that frame."},
     {nullptr, nullptr, 0, nullptr}};
 
+// ---- Tip: its solve and rank, in their own file (they use the types and statics above) ---------
 #include "analytic_ik_solve.hpp"
 
 // ---- the module ----------------------------------------------------------------------------------
