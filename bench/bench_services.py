@@ -123,21 +123,26 @@ def run():
                                     dyn_request, lambda r: ok(r, "compute_time"))
             print(f"compute_dynamics_round_trip: {percentiles(rt)} (server {np.mean(inside) * 1e6:.0f} us)")
 
-            def plan_request(k):
-                r = PlanTrajectory.Request(joint_waypoints=[JointTrajectoryPoint(positions=Q[k].tolist())])
-                r.start_state = JointState(name=model.joint_names, position=Q[k - 1].tolist())
-                return r
             answers = collections.deque(maxlen=50)      # a growing list would make the GC slow the loop
 
             def planned(response):
                 answers.append(response)
                 return ok(response, "planning_time")
-            rt, inside = time_calls(graph, graph.node.create_client(PlanTrajectory, "/plan_trajectory"),
-                                    plan_request, planned)
-            print(f"plan_trajectory_round_trip: {percentiles(rt)} (server {np.mean(inside) * 1e3:.2f} ms, "
-                  "ruckig, 1 waypoint, 0.01 s samples)")
-            print(ratio_line("plan_trajectory", rt, inside, 2.0))
-            print(plan_profile(list(answers), PlanTrajectory.Response))
+            plan_client = graph.node.create_client(PlanTrajectory, "/plan_trajectory")
+            # The same plans twice: as trajectory.points (the standard message) and as the flat
+            # `samples` array (flat_samples), which a Python client deserialises as one block.
+            for flat, name in ((False, "plan_trajectory"), (True, "plan_trajectory_flat_samples")):
+                def plan_request(k, flat=flat):
+                    waypoint = JointTrajectoryPoint(positions=Q[k].tolist())
+                    r = PlanTrajectory.Request(joint_waypoints=[waypoint], flat_samples=flat)
+                    r.start_state = JointState(name=model.joint_names, position=Q[k - 1].tolist())
+                    return r
+                rt, inside = time_calls(graph, plan_client, plan_request, planned)
+                print(f"{name}_round_trip: {percentiles(rt)} (server {np.mean(inside) * 1e3:.2f} ms, "
+                      "ruckig, 1 waypoint, 0.01 s samples)")
+                print(ratio_line(name, rt, inside, 2.0))
+                if not flat:
+                    print(plan_profile(list(answers), PlanTrajectory.Response))
 
             def fk_request(k):
                 state = JointState(name=model.joint_names, position=Q[k].tolist())

@@ -52,6 +52,22 @@ def test_ruckig_plan_reaches_the_goal_within_the_limits(ros, planner):
     assert np.all(np.abs(A) <= model.acceleration_limits * (1 + 1e-9))
 
 
+def test_flat_samples_are_the_points_in_one_array(ros, planner):
+    model, client = planner
+    start, goal = np.zeros(6), np.array([0.5, -0.3, 0.4, 1.0, -0.5, 0.8])
+    points = ros.call(client, request_from(model, start, goal, method="lspb"))
+    flat = ros.call(client, request_from(model, start, goal, method="lspb", flat_samples=True))
+    assert points.error_code.val == flat.error_code.val == ErrorCode.SUCCESS, flat.message
+    assert flat.trajectory.points == [] and len(points.samples) == 0
+    assert flat.trajectory.joint_names == model.joint_names and flat.duration == points.duration
+    rows = np.array(flat.samples).reshape(-1, 1 + 3 * model.n)
+    expected = np.array([[seconds(p.time_from_start), *p.positions, *p.velocities, *p.accelerations]
+                         for p in points.trajectory.points])
+    # time_from_start is rounded to whole nanoseconds in the points; the flat rows are exact.
+    np.testing.assert_allclose(rows[:, 0], expected[:, 0], rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(rows[:, 1:], expected[:, 1:])
+
+
 def test_ruckig_is_no_slower_than_the_jerk_limited_quintic(ros, planner):
     # Ruckig honours the jerk limit; lspb and cubic have unbounded jerk, so only the quintic
     # (which the planner also fits within the jerk limit) is a like-for-like comparison.

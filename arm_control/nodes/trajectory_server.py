@@ -141,16 +141,27 @@ class TrajectoryPlanner(Node):
         response.error_code.val = getattr(ErrorCode, result.code, ErrorCode.FAILURE)
         response.error_code.message = response.message = result.message
         if result.success:
-            response.trajectory = self.trajectory_message(result.samples)
+            response.trajectory = self.trajectory_message(result.samples, request.flat_samples)
+            if request.flat_samples:
+                response.samples = flat_samples(result.samples)
             response.duration = float(result.samples.duration)
         return response
 
-    def trajectory_message(self, samples):
+    def trajectory_message(self, samples, names_only=False):
         trajectory = JointTrajectory()
         trajectory.joint_names = list(self.model.joint_names)   # header.stamp 0 = start now
-        trajectory.points = joint_trajectory_points(samples.times, samples.positions,
-                                                    samples.velocities, samples.accelerations)
+        if not names_only:
+            trajectory.points = joint_trajectory_points(samples.times, samples.positions,
+                                                        samples.velocities, samples.accelerations)
         return trajectory
+
+
+def flat_samples(samples):
+    """The response's ``samples``: rows [t, q, qd, qdd] (N × (1 + 3n), row-major) as one array('d')."""
+    rows = np.column_stack((samples.times, samples.positions, samples.velocities, samples.accelerations))
+    block = array.array("d")
+    block.frombytes(np.ascontiguousarray(rows, dtype=float).tobytes())
+    return block
 
 
 _POINT_SLOTS = {"_positions", "_velocities", "_accelerations", "_effort", "_time_from_start", "_check_fields"}
