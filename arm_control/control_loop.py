@@ -114,9 +114,12 @@ class ControlLoop:
         self.inbox.outcomes = self.inbox.outcomes + [Outcome(token, code, message)]
         self.trajectory = None
 
-    def _hold_here(self, state):
-        """Hold where the arm is now (the reference of a mode switch, a cancel or an abort)."""
-        self.reference = self.controller.reset(state, self.last_tau)
+    def _hold_here(self, state, tau_applied=True):
+        """Hold where the arm is now (the reference of a mode switch, a cancel or an abort).
+        tau_applied=False: the driver did not apply the last efforts (braked), so the controller
+        starts from its own hold output instead of presetting its integrator to them (a preset
+        to the torque of a braked mid-motion command pushed the arm away after a release)."""
+        self.reference = self.controller.reset(state, self.last_tau if tau_applied else None)
         self.cartesian = None
 
     def _take_inbox(self, t, state):
@@ -177,7 +180,7 @@ class ControlLoop:
             if self.trajectory is not None:
                 self._finish_goal(PATH_TOLERANCE_VIOLATED, "the path cannot be followed: the driver is "
                                   "braked (emergency stop or command timeout)")
-            self._hold_here(state)
+            self._hold_here(state, tau_applied=False)
         reference = self.sample_reference(t, state)
         out = self.controller.compute(state, reference, dt or 1e-3)
         if not out.valid:

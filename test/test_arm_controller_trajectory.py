@@ -5,7 +5,7 @@ import pytest
 from robot_samples import ROBOTS
 
 from arm_control.control_loop import ControlLoop
-from arm_control.controllers import ComputedTorqueController, ComputedTorqueGains
+from arm_control.controllers import ComputedTorqueController, ComputedTorqueGains, MeasuredState
 from arm_control.trajectory_execution import (
     GOAL_TOLERANCE_VIOLATED,
     INVALID_GOAL,
@@ -125,6 +125,32 @@ def test_the_loop_replaces_cancels_and_refuses_bad_states():
     assert [o.token for o in loop.take_outcomes()] == ["b"]
     assert loop.cycle(0.4, q, qd).command is None, "a repeated stamp is not answered"
     assert "not finite" in loop.cycle(0.5, np.full(3, np.nan), qd).reason
+
+
+def test_after_a_braked_driver_lets_go_the_loop_holds_with_its_own_output():
+    """While the driver is braked it applies none of the efforts sent; on release the hold must
+    not start from the last (mid-motion) command: the integrator is not preset to it."""
+    gains = ComputedTorqueGains.from_bandwidth(20.0, integral=True)
+    loop = ControlLoop(MODEL, {"computed_torque": ComputedTorqueController(MODEL, gains)},
+                       "computed_torque")
+    q, qd = np.zeros(3), np.zeros(3)
+    loop.cycle(0.0, q, qd)
+    loop.submit_trajectory("a", resolve(goal([0.5], [[0.8, -0.4, 0.3]])))
+    for k in range(1, 100):        # a fast move with a lagging arm: large efforts
+        loop.cycle(k * 1e-3, q, qd)
+        q = q + 0.5 * (loop.reference.q - q)
+    moving = loop.last_tau.copy()
+    for k in range(100, 110):      # braked: the arm stops where it is
+        braked = loop.cycle(k * 1e-3, q, np.zeros(3), driver_braked=True)
+    released = loop.cycle(0.11, q, np.zeros(3)).command
+    # Independent reference: a fresh controller holding the same still state (∫e = 0).
+    fresh = ComputedTorqueController(MODEL, gains)
+    state = MeasuredState(q, np.zeros(3))
+    expected = fresh.compute(state, fresh.reset(state), 1e-3).tau
+    assert np.abs(moving - expected).max() > 1.0, "the test needs a mid-motion effort far from holding"
+    np.testing.assert_allclose(braked.command, expected, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(released, expected, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(loop.reference.q, q)
 
 
 def test_a_first_point_at_time_zero_does_not_make_the_reference_jump():

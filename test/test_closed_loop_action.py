@@ -120,10 +120,9 @@ def test_a_new_goal_replaces_the_running_one_without_a_jump_and_cancel_holds(ros
     assert drift < 1e-3
 
 
-# Known intermittent failure (1 run in ~10, also on a quiet machine): the drift after release
-# was once 0.12 rad, as if the hold reference had not followed the braked arm. Under
-# investigation; one reported rerun keeps the other checks of this test in force meanwhile.
-@pytest.mark.flaky(reruns=1)
+# The drift after release was once 0.12 rad (1 run in ~10): while braked, the hold preset the
+# integrator to the last, ignored mid-motion command. Fixed in ControlLoop (tau_applied=False);
+# the pure test test_arm_controller_trajectory.py::test_after_a_braked_driver_lets_go... fails on it.
 def test_an_emergency_stop_mid_motion_violates_the_path_tolerance(ros):
     rig = Rig(ros)
     tolerance = [JointTolerance(name=name, position=0.05) for name in NAMES]
