@@ -146,6 +146,11 @@ def test_no_solution_statuses_alike():
     for T, status in ((far, "NO_IK_SOLUTION"), (inside_but_unreachable, "NO_IK_SOLUTION")):
         a, b = solve_ik(compiled, T, all_solutions=True), solve_ik(textbook, T, all_solutions=True)
         assert a.status == status and a.message == b.message and a.details == b.details
+    limits = dict(lower=-0.1, upper=0.1, velocity=1.0, acceleration=1.0, jerk=1.0, effort=1.0)
+    narrow = pair(None, lambda: variant("puma560", joints={0: {"limits": limits}}))
+    a, b = (solve_ik(m, compiled.fk(q), all_solutions=True) for m in narrow)   # q1 = 0.3: outside
+    assert a.status == "NO_IK_SOLUTION" and "none within the joint limits" in a.message
+    assert (a.message, a.details) == (b.message, b.details)
     tight = 1e-30                                           # nothing meets it: "none within" messages
     a = solve_ik(compiled, compiled.fk(q), position_tolerance=tight)
     b = solve_ik(textbook, compiled.fk(q), position_tolerance=tight)

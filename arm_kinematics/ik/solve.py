@@ -20,7 +20,7 @@ stays; it answers when the kernel is not built (one warning) or after
 :func:`use_textbook_formulation`, and the tests compare the two on 10,000 goals per robot file.
 Own kernel, not EAIK as a backend, by measurement (``./arm bench peers``, docs/bench.md): all
 solutions in 1.4–1.7× EAIK's CPU time per call (PUMA 560, UR5; target ≤ 2×), while EAIK's
-solutions put through the same limits, FK check and ranking take 1.9–2.6× this whole call, and
+solutions put through the same limits, FK check and ranking take 1.7–2.6× this whole call, and
 a binary wheel per CPython version would join the runtime.
 """
 import math
