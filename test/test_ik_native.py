@@ -122,6 +122,18 @@ def test_singular_configurations_alike(file_name):
             assert a.success and np.abs(compiled.fk_batch(np.array(a.solutions)) - T).max() <= 1e-9
 
 
+def test_shoulder_singularity_takes_joint_1_from_the_seed_alike():
+    """A PUMA without its shoulder offsets, arm straight up: the wrist centre is on axis 1."""
+    compiled, textbook = pair(None, lambda: variant("puma560", joints={2: {"d": 0.0}, 3: {"a": 0.0}}))
+    q = np.array([0.3, -math.pi / 2, -math.pi / 2, 0.4, 0.5, 0.6])
+    assert np.hypot(*compiled.fk(q, "wrist")[:2, 3]) < 1e-12
+    for seed, q1 in ((None, 0.0), (q + 0.2, 0.5)):
+        a = solve_ik(compiled, compiled.fk(q), seed=seed, all_solutions=True)
+        assert_same_answer(a, solve_ik(textbook, compiled.fk(q), seed=seed, all_solutions=True))
+        assert a.success and a.q[0] == pytest.approx(q1, abs=1e-12)
+        assert np.abs(compiled.fk(a.q) - compiled.fk(q)).max() <= 1e-9
+
+
 @pytest.mark.parametrize("name", ["puma560", "ur5", "stanford"])
 def test_tool_and_station_goals_alike(name):
     station_and_tool = dict(station={"xyz": [1.0, -0.5, 0.3], "rpy": [0.0, 0.0, 0.7]},
