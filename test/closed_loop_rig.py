@@ -67,6 +67,22 @@ class Rig:
     def wait_until(self, t, what="simulated time"):
         self.ros.spin_until(lambda: self.now >= t - 1e-9, 120.0, f"{what} {t:.3f} s")
 
+    def wait_for_state(self, condition, after=0, what="a state"):
+        """Index of the first state from index `after` on for which condition(t, q, qd, effort)
+        holds, spinning until one arrives. The test's view of /joint_states can lag the lockstep
+        loop by a second of simulated time under load, so what a service call did is found in
+        the states themselves, not at `now` when the call returned."""
+        cursor = [after]
+
+        def seen():
+            while cursor[0] < len(self.states):
+                if condition(*self.states[cursor[0]]):
+                    return True
+                cursor[0] += 1
+            return False
+        self.ros.spin_until(seen, 120.0, what)
+        return cursor[0]
+
     def between(self, t0, t1):
         return [s for s in self.states if t0 - 1e-9 <= s[0] <= t1 + 1e-9]
 

@@ -120,25 +120,36 @@ def test_a_new_goal_replaces_the_running_one_without_a_jump_and_cancel_holds(ros
     assert drift < 1e-3
 
 
-# The drift after release was once 0.12 rad (1 run in ~10): while braked, the hold preset the
-# integrator to the last, ignored mid-motion command. Fixed in ControlLoop (tau_applied=False);
-# the pure test test_arm_controller_trajectory.py::test_after_a_braked_driver_lets_go... fails on it.
+# Two causes of a rare "drift after release" (1 run in ~10) were found and fixed: while braked,
+# the hold preset the integrator to the last, ignored mid-motion command (ControlLoop,
+# tau_applied=False; test_arm_controller_trajectory.py::test_after_a_braked_driver_lets_go...), and
+# this test took "held" from its own lagging view of /joint_states, still mid-motion, instead of
+# from the braked states (Rig.wait_for_state).
 def test_an_emergency_stop_mid_motion_violates_the_path_tolerance(ros):
     rig = Rig(ros)
     tolerance = [JointTolerance(name=name, position=0.05) for name in NAMES]
     handle = rig.send(trajectory_message(NAMES, move(Q0, FAR)), path_tolerance=tolerance)
     rig.wait_until(rig.now + 0.4, "0.4 s into the move")
-    t_stop = rig.now
+    t_stop, before_stop = rig.now, len(rig.states)
     assert rig.trigger("/sim_driver/emergency_stop").success
     result = rig.result(handle)
-    print(f"\nemergency stop at {t_stop:.3f} s: code {result.error_code}: {result.error_string}")
+    print(f"\nemergency stop called (the test had seen {t_stop:.3f} s): code {result.error_code}: {result.error_string}")
     assert result.error_code == PATH_TOLERANCE_VIOLATED
     assert "braked" in result.error_string
-    # Latched: the driver ignores the controller until released; then the loop holds.
-    rig.wait_until(rig.now + 0.3)
-    held = rig.states[-1][1]
+    # Latched: the driver ignores the controller until released (its states carry zero effort)
+    # and the brakes stop the arm; after the release the loop holds where the brakes left it.
+    def braked(t, q, qd, effort):
+        return not np.any(effort)
+    first_braked = rig.wait_for_state(braked, before_stop, "the braked driver's states (zero effort)")
+    rig.wait_until(rig.states[first_braked][0] + 0.3, "0.3 s of braking")
+    held_at = len(rig.states) - 1
+    assert braked(*rig.states[held_at]) and not np.any(rig.states[held_at][2]), "braked and at rest"
+    held = rig.states[held_at][1]
     assert rig.trigger("/sim_driver/release").success
-    rig.wait_until(rig.now + 0.5, "half a second after release")
-    drift = np.abs(rig.states[-1][1] - held).max()
-    print(f"released: drift over 0.5 s {drift:.2e} rad")
+    released = rig.wait_for_state(lambda *s: not braked(*s), held_at, "the driver to apply efforts again")
+    t_release = rig.states[released][0]
+    rig.wait_until(t_release + 0.5, "half a second after release")
+    drift = max(np.abs(s[1] - held).max() for s in rig.states[held_at:])
+    print(f"braked from {rig.states[first_braked][0]:.3f} s, released at {t_release:.3f} s: "
+          f"drift over 0.5 s {drift:.2e} rad")
     assert drift < 2e-3
