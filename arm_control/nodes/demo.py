@@ -11,6 +11,7 @@ the same on a slow machine. Each step judges itself against a stated threshold; 
     ./arm demo                              # PUMA 560, into demo_output/
     ./arm demo --output /tmp/run --force    # replace what /tmp/run holds
     ./arm demo --robot config/robots/panda.yaml --realtime
+    ./arm demo --view                       # live 3-D view in Foxglove, and <output>/view.mcap
 """
 import argparse
 import os
@@ -28,6 +29,7 @@ from arm_control.nodes.demo_output import CONTROLLER_STATE, bag_step, write_outp
 from arm_control.nodes.demo_progress import Progress
 from arm_control.nodes.demo_steps import FREE_SPACE_STEPS, step_ruckig
 from arm_control.nodes.demo_suite import Suite
+from arm_control.nodes.demo_view import ViewUnavailable, add_arguments, record_view, start_view
 from arm_kinematics.robot_files import RobotDescriptionError, load_robot_source, resolve_robot_path
 
 RECORDED = COUNTED + ("/joint_commands",)
@@ -79,6 +81,7 @@ def parse_args(argv):
     time_mode.add_argument("--realtime", dest="time_mode", action="store_const", const="realtime",
                            help="the driver follows the wall clock")
     parser.set_defaults(time_mode="lockstep")
+    add_arguments(parser)
     return parser.parse_args(argv)
 
 
@@ -135,8 +138,13 @@ def main(argv=None):
     except RobotDescriptionError as e:
         print(f"arm demo: --robot: {e}", file=sys.stderr)
         return 2
-    out = prepare_output(args.output, args.force)
     script = script_for(model)
+    try:
+        view = start_view(args, model, script)       # before the output folder: a clean refusal
+    except ViewUnavailable as e:
+        print(f"arm demo: {e}", file=sys.stderr)
+        return 2
+    out = prepare_output(args.output, args.force)
     params_file = os.path.join(out, "params.yaml")
     with open(params_file, "w", encoding="utf-8") as f:
         yaml.safe_dump(suite_parameters(model, script, args.time_mode), f, sort_keys=False)
@@ -145,11 +153,14 @@ def main(argv=None):
     progress.line(f"# arm_suite demo: {model.name} ({robot}), {args.time_mode}"
                   + (f" ({LOCKSTEP_PERIOD * 1e3:g} ms per cycle)" if args.time_mode == "lockstep" else "")
                   + f", ROS_DOMAIN_ID={domain} (localhost), output {out}")
+    if view is not None:
+        progress.line(record_view(view, out))
     suite = Suite(robot, params_file, out, domain)
     demo, run, finishers, results, interrupted = None, None, [], [], False
     try:
         suite.start(os.path.join(out, "bag"))
         demo = DemoClient(domain, suite.problem, progress)
+        demo.view = view
         suite.wait_until_recording(demo, RECORDED)
         progress.line(f"suite up in {time.monotonic() - started:.1f} s: {', '.join(suite.nodes)} "
                       f"(logs in {os.path.join(out, 'logs')})")
@@ -170,6 +181,8 @@ def main(argv=None):
             received = {topic: set(stamps) for topic, stamps in demo.stamps.items()}
             demo.close()
         codes = suite.stop()
+        if view is not None:
+            view.close()
     if interrupted:
         print("arm demo: interrupted; every node stopped", file=sys.stderr)
         return 130

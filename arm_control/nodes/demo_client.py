@@ -19,7 +19,7 @@ from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from arm_control.nodes.demo_data import CONTROLLER, TOPICS, Recording
+from arm_control.nodes.demo_data import CONTROLLER, TOPICS, Recording, nanoseconds, seconds
 from arm_kinematics.nodes.ros_common import RELIABLE
 
 # The topics whose every message the demo counts, to compare with what the bag holds.
@@ -40,9 +40,10 @@ class DemoClient(Recording):
         self.executor.add_node(self.node)
         self.alive, self.progress = alive, progress   # alive() -> "" or why the suite is down
         self.last_state_msg = None
+        self.view = None             # a DemoView (--view): fed the joint states and wrenches
         n = self.node
         n.create_subscription(JointState, "/joint_states", self.on_state, RELIABLE)
-        n.create_subscription(WrenchStamped, "/ft_sensor/wrench", self.add_wrench, RELIABLE)
+        n.create_subscription(WrenchStamped, "/ft_sensor/wrench", self.on_wrench, RELIABLE)
         n.create_subscription(PoseStamped, "/tool_pose", self.add_tool_pose, RELIABLE)
         n.create_subscription(ControllerState, f"{CONTROLLER}/controller_state", self.add_controller_state,
                               1000)
@@ -60,6 +61,13 @@ class DemoClient(Recording):
     def on_state(self, msg):
         self.last_state_msg = msg
         self.add_state(msg)
+        if self.view is not None:
+            self.view.on_state(*self.states[-1][:2])
+
+    def on_wrench(self, msg):
+        self.add_wrench(msg)
+        if self.view is not None:
+            self.view.on_wrench(seconds(msg.header.stamp), self.wrenches[nanoseconds(msg.header.stamp)])
 
     # ---- waiting --------------------------------------------------------------------------
     def spin_until(self, predicate, timeout, what):
