@@ -27,6 +27,7 @@ from arm_kinematics.robot_files import load_robot_source
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 PERIOD = 1 / 30           # s of simulated time between view frames (DemoView's default)
 CYCLE = 0.002             # s between joint states (the demo's lockstep period)
+RESET = 300               # the synthetic stream's reset: at state 300 (0.6 s)
 sdk = pytest.mark.skipif(
     importlib.util.find_spec("foxglove") is None or importlib.util.find_spec("google") is None,
     reason="the view extra is not installed (.venv/bin/python -m pip install -r requirements-view.txt; "
@@ -77,14 +78,14 @@ def synthetic_stream(script, seed=7):
     """(t, q, wrench_T) every 2 ms for 1.2 s: home → contact, then a jump to the goal pose (the
     demo's reset) and a slow drift; no contact for t < 0.3 s, a seeded random force after."""
     rng = np.random.default_rng(seed)
-    for k in range(600):
+    for k in range(2 * RESET):
         t = k * CYCLE
-        if t < 0.6:
-            q = script.home + (script.contact - script.home) * t / 0.6
+        if k < RESET:
+            q = script.home + (script.contact - script.home) * k / RESET
         else:
-            q = script.goal + 0.05 * (t - 0.6)
-        f_T = np.zeros(3) if t < 0.3 else rng.uniform(-1.0, 1.0, 3) * [3.0, 3.0, 12.0]
-        yield t, q, np.concatenate([f_T, rng.uniform(-0.1, 0.1, 3)])
+            q = script.goal + 0.05 * (t - RESET * CYCLE)
+        f_T = np.zeros(3) if k < RESET // 2 else rng.uniform(-1.0, 1.0, 3) * [3.0, 3.0, 12.0]
+        yield k, t, q, np.concatenate([f_T, rng.uniform(-0.1, 0.1, 3)])
 
 
 @sdk
@@ -94,7 +95,9 @@ def test_view_file_holds_the_arm_its_path_the_plane_and_the_force(puma, tmp_path
     view = DemoView(model, script, serve=False)
     view.record(tmp_path / "view.mcap")
     stream = {}
-    for t, q, w in synthetic_stream(script):
+    for k, t, q, w in synthetic_stream(script):
+        if k == RESET:
+            view.break_path()               # as the demo does when it resets the driver
         view.on_wrench(t, w)
         view.on_state(t, q)
         stream[int(round(t * 1e9))] = (q, w)
@@ -165,11 +168,11 @@ def test_view_file_holds_the_arm_its_path_the_plane_and_the_force(puma, tmp_path
         assert contact["push"] == pytest.approx(-n_normal @ f_B, abs=1e-12)
     assert len(topics["/view/contact"]) == len(stamps)
 
-    # the tool path so far: the tool origins of every frame, in two strips (the jump at 0.6 s)
+    # the tool path so far: the tool origins of every frame, in two strips (the reset at 0.6 s)
     _, last = topics["/view/tool_path"][-1]
     strips = [[xyz(p) for p in line.points] for line in last.entities[0].lines]
     expected = [model.fk(stream[s][0])[:3, 3] for s in stamps]
-    split = sum(s < 0.6e9 for s in stamps)
+    split = sum(s < RESET * CYCLE * 1e9 - 1 for s in stamps)
     assert [len(s) for s in strips] == [split, len(stamps) - split]
     assert np.allclose(np.concatenate(strips), expected, atol=1e-12)
     _, first = topics["/view/tool_path"][0]
@@ -277,3 +280,65 @@ def test_view_without_the_sdk_says_how_to_install_it(tmp_path):
                           "--output", str(out)], capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert bad.returncode == 2 and "--view-port must be 0..65535" in bad.stderr, bad.stderr
     assert "Traceback" not in bad.stderr and not out.exists()
+
+
+def check_view_against_bag(out, model):
+    """view.mcap against the bag of the same run, read by rosbags (see the test below)."""
+    from rosbags.highlevel import AnyReader
+
+    from arm_control.demo_script import FORCE_SETPOINT
+    topics, _ = read_view(out / "view.mcap")
+
+    def stamp(header):
+        return header.stamp.sec * 10**9 + header.stamp.nanosec
+    with AnyReader([out / "bag"]) as reader:
+        recorded = {}
+        for c, _, raw in reader.messages([c for c in reader.connections if c.topic in (
+                "/joint_states", "/tool_pose", "/ft_sensor/wrench")]):
+            m = reader.deserialize(raw, c.msgtype)
+            recorded.setdefault(c.topic, {})[stamp(m.header)] = m
+    states, poses, wrenches = (recorded[t] for t in ("/joint_states", "/tool_pose", "/ft_sensor/wrench"))
+    # the frames after bag_recorder had subscribed (the demo's client starts before it)
+    frames = [(s, msg) for s, msg in topics["/view/frames"] if s >= min(states)]
+    assert len(frames) > 100, len(frames)
+    R_B_T, compared = {}, 0
+    for s, msg in frames:
+        tool, = [tf for tf in msg.transforms if tf.child_frame_id == model.tool_frame]
+        T = model.fk(np.array(states[s].position))   # a view frame is at a recorded state's stamp
+        R_B_T[s] = matrix(tool.rotation)
+        assert np.allclose(xyz(tool.translation), T[:3, 3], atol=1e-9)
+        assert np.allclose(R_B_T[s], T[:3, :3], atol=1e-9)
+        if s in poses:                                 # fk_publisher's /tool_pose of that state
+            assert np.allclose(xyz(tool.translation), xyz(poses[s].pose.position), atol=1e-9)
+            assert np.allclose(R_B_T[s], matrix(poses[s].pose), atol=1e-9)
+            compared += 1
+    assert compared >= 0.5 * len(frames), (compared, len(frames))   # fk_publisher drops some under load
+    wrench_stamps = np.array(sorted(wrenches))
+    for s, contact in topics["/view/contact"]:
+        if s not in R_B_T:
+            continue
+        # the latest wrench the client had received: the client misses stretches under load
+        near = wrench_stamps[(wrench_stamps >= s - 2_000_000_000) & (wrench_stamps <= s + 100_000_000)]
+        candidates = [R_B_T[s] @ xyz(wrenches[w].wrench.force) for w in near]
+        assert min(np.linalg.norm(f - contact["force_B"]) for f in candidates) < 1e-9, s
+    pushes = [c["push"] for _, c in topics["/view/contact"]]
+    assert max(pushes) > FORCE_SETPOINT - 1.0                 # the force steps are in the view
+    assert any(u.entities and u.entities[0].arrows for _, u in topics["/view/force"])
+    _, last = topics["/view/tool_path"][-1]
+    assert [len(line.points) > 0 for line in last.entities[0].lines] == [True, True]
+    assert sum(len(line.points) for line in last.entities[0].lines) == len(topics["/view/frames"])
+
+
+@sdk
+@pytest.mark.flaky(reruns=1)      # the whole suite on two loaded cores, as test_demo's run
+def test_demo_with_view_records_what_its_bag_holds(tmp_path):
+    """`./arm demo --view` for real: its view.mcap against its bag (rosbags): the tool frame of
+    every view frame is the FK of the recorded /joint_states of its stamp and /tool_pose of that
+    stamp (fk_publisher), each force a recorded /ft_sensor/wrench turned into {B}, and the tool
+    path breaks once, at the reset."""
+    from test_demo import run_demo
+    out = tmp_path / "demo"
+    done = run_demo(out, "--headless", "--lockstep", "--view", "--view-port", "0")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "Traceback" not in done.stderr and "live view: ws://127.0.0.1:" in done.stdout
+    check_view_against_bag(out, load_robot_source(str(ROOT / "config/robots/puma560.yaml")).model)

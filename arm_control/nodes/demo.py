@@ -53,6 +53,8 @@ def step_mass_error(run):
     run.suite.stop_controller()
     run.record["t_reset"] = demo.now          # the tool path plot ends here (the joints jump back)
     demo.trigger("/sim_driver/reset")        # joints back to the start of the first move
+    if demo.view is not None:
+        demo.view.break_path()
     count = len(demo.controller_states)
     run.suite.start_controller(["-p", "model_mass_scale:=1.1"], "arm_controller (mass error)")
     demo.spin_until(lambda: len(demo.controller_states) > count + 20, 120.0, "the restarted controller")

@@ -10,7 +10,7 @@ machine's load. Everything is in the base frame {B}. No rclpy here.
 Topics (the SDK's typed schemas, protobuf; log time = the stamp of the /joint_states message):
   /view/frames        foxglove.FrameTransforms  {B} → link_1 … link_n and the tool frame
   /view/arm           foxglove.SceneUpdate      joint spheres, link cylinders, tool triad
-  /view/tool_path     foxglove.SceneUpdate      the tool origin so far (a new strip after a jump)
+  /view/tool_path     foxglove.SceneUpdate      the tool origin so far (a new strip after a reset)
   /view/contact_plane foxglove.SceneUpdate      the plane as a thin slab under its surface
   /view/force         foxglove.SceneUpdate      the force of the tool on the plane, an arrow at
                                                 the tool origin, FORCE_SCALE m per N, and a label
@@ -29,7 +29,6 @@ from arm_kinematics.transforms import transform_from_rotation_translation
 REQUIREMENTS = "requirements-view.txt"
 FORCE_SCALE = 0.01       # m of arrow per N of force (10 N: 10 cm)
 FORCE_SHOWN = 0.05       # N: below this there is no contact to show (the arrow is removed)
-PATH_JUMP = 0.05         # m between two frames: the joints were reset, the path starts anew
 PLANE_SIZE = 0.6         # m, side of the drawn square of the (infinite) contact plane
 PLANE_THICKNESS = 0.002  # m, drawn just under the surface
 PATH_RGBA = (0.1, 0.7, 0.9, 1.0)
@@ -80,7 +79,7 @@ class DemoView:
         self.contact = fg.Channel("/view/contact", message_encoding="json", context=c, schema=fg.Schema(
             name="arm_suite.ContactForce", encoding="jsonschema", data=json.dumps(CONTACT_SCHEMA).encode()))
         self.plane = (np.asarray(script.plane_point, float), np.asarray(script.plane_normal, float))
-        self.strips = [[]]          # tool origins in {B}, one list per unbroken stretch
+        self.strips = [[]]          # tool origins in {B}, one list per stretch between resets
         self.wrench_T = None        # the latest [f; n] of the tool on the plane, in {T}
         self.next_t = -np.inf
         self.frames_logged = 0
@@ -95,6 +94,11 @@ class DemoView:
     # ---- fed by the demo client -----------------------------------------------------------
     def on_wrench(self, t, wrench_T):
         self.wrench_T = np.asarray(wrench_T, float)
+
+    def break_path(self):
+        """The joints were reset: the tool path goes on in a new strip (no line across the jump)."""
+        if self.strips[-1]:
+            self.strips.append([])
 
     def on_state(self, t, q):
         """A /joint_states message at simulated time t (s): one frame per `period`."""
@@ -170,10 +174,7 @@ class DemoView:
                                                          cylinders=kinds["cylinder"], arrows=kinds["arrow"])])
 
     def log_path(self, stamp, p_B):
-        strip = self.strips[-1]
-        if strip and np.linalg.norm(p_B - strip[-1]) > PATH_JUMP:
-            self.strips.append(strip := [])
-        strip.append(np.array(p_B, float))
+        self.strips[-1].append(np.array(p_B, float))
         lines = [self.m.LinePrimitive(
             type=self.m.LinePrimitiveLineType.LineStrip, pose=self.pose(np.eye(4)), thickness=0.004,
             scale_invariant=False, color=self.color(PATH_RGBA),
