@@ -26,8 +26,17 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 PERIOD = 1 / 30           # s of simulated time between view frames (DemoView's default)
 CYCLE = 0.002             # s between joint states (the demo's lockstep period)
 RESET = 300               # the synthetic stream's reset: at state 300 (0.6 s)
+
+
+def installed(module):
+    try:
+        return importlib.util.find_spec(module) is not None
+    except ModuleNotFoundError:          # its parent package is missing
+        return False
+
+
 sdk = pytest.mark.skipif(
-    importlib.util.find_spec("foxglove") is None or importlib.util.find_spec("google") is None,
+    not (installed("foxglove") and installed("google.protobuf")),
     reason="the view extra is not installed (.venv/bin/python -m pip install -r requirements-view.txt; "
            "./arm test installs it)")
 
@@ -269,4 +278,10 @@ def test_demo_with_view_records_what_its_bag_holds(tmp_path):
     done = run_demo(out, "--headless", "--lockstep", "--view", "--view-port", "0")
     assert done.returncode == 0, done.stdout + done.stderr
     assert "Traceback" not in done.stderr and "live view: ws://127.0.0.1:" in done.stdout
+    layout = json.loads((out / "view_layout.json").read_text())      # the SDK's own layout types
+    three_d, plot = (item["content"] for item in layout["content"]["items"])
+    assert three_d["panelType"] == "ThreeDee" and three_d["config"]["followTf"] == "base_link"
+    assert set(three_d["config"]["topics"]) == {"/view/arm", "/view/tool_path", "/view/contact_plane",
+                                                 "/view/force"}
+    assert plot["config"]["paths"] == [{"value": "/view/contact.push"}]
     check_view_against_bag(out, load_robot_source(str(ROOT / "config/robots/puma560.yaml")).model)

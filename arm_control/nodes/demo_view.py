@@ -87,6 +87,19 @@ class DemoView:
     def record(self, mcap_path):
         self.writer = self.fg.open_mcap(str(mcap_path), allow_overwrite=True, context=self.context)
 
+    def layout_json(self):
+        """A Foxglove layout (the SDK's layout types): a 3D panel in {B} showing every /view topic,
+        beside a plot of the push into the plane."""
+        import foxglove.layouts as fl
+        base = self.model.base_frame
+        scene = fl.ThreeDeePanel(title="arm_suite demo", config=fl.ThreeDeeConfig(
+            follow_tf=base, fixed_frame=base,
+            topics={t: fl.BaseRendererSceneUpdateTopicSettings(visible=True) for t in SCENE_TOPICS}))
+        plot = fl.PlotPanel(title="push into the plane (N)", config=fl.PlotConfig(
+            paths=[fl.PlotSeries(value="/view/contact.push")]))
+        return fl.Layout(content=fl.SplitContainer(direction="row", items=[
+            fl.SplitItem(proportion=2, content=scene), fl.SplitItem(proportion=1, content=plot)])).to_json()
+
     @property
     def url(self):
         return None if self.server is None else f"ws://127.0.0.1:{self.server.port}"
@@ -234,7 +247,10 @@ def start_view(args, model, script):
 
 
 def record_view(view, out):
-    """Start the recording into <out>/view.mcap; the line that says where to look."""
+    """Start the recording into <out>/view.mcap, write <out>/view_layout.json; the line that
+    says where to look."""
     view.record(f"{out}/view.mcap")
-    return (f"live view: {view.url} (in the Foxglove app: Open connection, Foxglove WebSocket), "
-            f"recording {out}/view.mcap")
+    with open(f"{out}/view_layout.json", "w", encoding="utf-8") as f:
+        f.write(view.layout_json())
+    return (f"live view: {view.url} (in the Foxglove app: Open connection, Foxglove WebSocket; "
+            f"layout {out}/view_layout.json), recording {out}/view.mcap")
