@@ -9,6 +9,7 @@ import base64
 import importlib.util
 import json
 import pathlib
+import socket
 import struct
 import subprocess
 import sys
@@ -201,6 +202,17 @@ def test_view_serves_the_frames_to_a_foxglove_websocket_client(puma):
     finally:
         client.close()
         view.close()
+
+
+@sdk
+def test_view_on_a_taken_port_says_so(puma):
+    from arm_control.nodes.demo_view import DemoView, ViewUnavailable
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        with pytest.raises(ViewUnavailable, match=f"could not listen on 127.0.0.1:{port}.*--view-port 0"):
+            DemoView(*puma, port=port)
 
 
 def test_view_without_the_sdk_says_how_to_install_it(tmp_path):

@@ -62,14 +62,14 @@ class DemoView:
     def __init__(self, model, script, port=8765, host="127.0.0.1", serve=True, period=1 / 30):
         fg = load_sdk()
         from foxglove import channels, messages
-        self.fg, self.m, self.model, self.period = fg, messages, model, period
+        self.fg, self.m, self.model, self.period, self.host = fg, messages, model, period, host
         self.context = fg.Context()
         self.server = None
         if serve:
             try:
                 self.server = fg.start_server(name="arm_suite demo", host=host, port=port,
                                               context=self.context)
-            except Exception as e:          # the SDK raises its own error type for a taken port
+            except RuntimeError as e:       # FoxgloveError: Failed to bind port: Address already in use
                 raise ViewUnavailable(f"--view: the Foxglove WebSocket server could not listen on "
                                       f"{host}:{port} ({e}); --view-port 0 picks a free port") from None
         self.writer = None
@@ -102,7 +102,7 @@ class DemoView:
 
     @property
     def url(self):
-        return None if self.server is None else f"ws://127.0.0.1:{self.server.port}"
+        return None if self.server is None else f"ws://{self.host}:{self.server.port}"
 
     # ---- fed by the demo client -----------------------------------------------------------
     def on_wrench(self, t, wrench_T):
