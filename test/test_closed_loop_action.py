@@ -133,7 +133,8 @@ def test_an_emergency_stop_mid_motion_violates_the_path_tolerance(ros):
     t_stop, before_stop = rig.now, len(rig.states)
     assert rig.trigger("/sim_driver/emergency_stop").success
     result = rig.result(handle)
-    print(f"\nemergency stop called (the test had seen {t_stop:.3f} s): code {result.error_code}: {result.error_string}")
+    print(f"\nemergency stop called (the test had seen {t_stop:.3f} s): code {result.error_code}: "
+          f"{result.error_string}")
     assert result.error_code == PATH_TOLERANCE_VIOLATED
     assert "braked" in result.error_string
     # Latched: the driver ignores the controller until released (its states carry zero effort)
