@@ -13,7 +13,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from arm_kinematics.markers import arm_primitives
 from arm_kinematics.nodes.conversions import pose_from_transform
 from arm_kinematics.nodes.ros_common import (
-    RELIABLE_PUBLISHER,
+    RELIABLE,
     ROBOT_PARAMETERS,
     Parameter,
     declare_parameters,
@@ -39,7 +39,8 @@ class RobotMarkers(Node):
         self.p = declare_parameters(self, PARAMETERS)
         self.min_period = 1.0 / self.p.max_rate if self.p.max_rate > 0 else 0.0
         self.last = -float("inf")
-        self.pub = self.create_publisher(MarkerArray, "/robot_markers", RELIABLE_PUBLISHER)
+        # Keep-last 10: a viewer wants the newest arm, and a MarkerArray is large (no 1,000-deep history).
+        self.pub = self.create_publisher(MarkerArray, "/robot_markers", RELIABLE)
         subscribe_joint_states(self, self.model, self.on_joint_state)
         self.get_logger().info(f"{self.model.name}: publishing /robot_markers")
 
