@@ -1,6 +1,7 @@
 """ament_python package arm_suite: pure math packages plus thin rclpy nodes."""
 import glob
 
+import numpy
 from setuptools import Extension, find_packages, setup
 
 PACKAGE = "arm_suite"
@@ -27,6 +28,7 @@ NODES = {
 NATIVE_KERNELS = [
     Extension(f"arm_kinematics._native.{path[len('arm_kinematics/_native/'):-len('.cpp')]}", [path],
               depends=glob.glob("arm_kinematics/_native/*.hpp"), language="c++",
+              include_dirs=[numpy.get_include()],   # the numpy C API (arrays in and out without copies)
               extra_compile_args=["-std=c++17", "-O2", "-fno-math-errno"])
     for path in sorted(glob.glob("arm_kinematics/_native/*.cpp"))
 ]

@@ -11,9 +11,16 @@ so the batch kernel keeps the three rotation columns and the origin as (3, N) ar
 as 2–6 array operations, never a 4×4 matrix product. The constant bottom row [0 0 0 1] is never
 computed. A general constant factor (URDF joint origins) is applied column by column, skipping
 zero entries and multiplications by ±1, so axis-aligned URDF joints stay cheap too.
-Work runs in chunks that fit in cache. Used by ``RobotModel.fk_batch`` and friends.
+Work runs in chunks that fit in cache. ``RobotModel.fk_batch`` and friends use it when the
+compiled kernel is not built.
+
+:func:`native_chain` builds that compiled kernel (``arm_kinematics._native.chain``, C++): the same
+pre_i · motion(q_i) · post_i factors, one configuration at a time in 3×4 transforms, behind
+``RobotModel.fk`` / ``.jacobian`` / ``.link_frames`` and their batch forms, and the numeric IK.
 """
 import numpy as np
+
+from arm_kinematics._native import load
 
 # Elementary factor codes. A factor is (code, joint index or -1, constant a, constant b):
 #   RX: Rx(α), a=cos α, b=sin α          RZ: Rz(θ) constant, a=cos θ, b=sin θ
@@ -21,6 +28,25 @@ import numpy as np
 #   MAT: constant 4×4 transform a
 RX, RZ, RZQ, TX, TZ, TZQ, MAT = range(7)
 _CHUNK = 8192  # configurations per pass: (3, 8192) doubles = 196 kB per column array
+
+
+def native_chain(model):
+    """The compiled chain of `model` (``arm_kinematics._native.chain.Chain``), or None.
+
+    None (with one warning, from ``_native.load``) when the kernel is not built; None also for
+    a chain longer than the kernel's MAX_JOINTS. Its frame table is the model's own (the F59
+    names, URDF links, ``station`` as a frame fixed in {B}); errors are the model's: a bad q
+    goes to ``check_configuration``, an unknown name to ``frame_link``.
+    """
+    module = load("chain")
+    if module is None or model.n > module.MAX_JOINTS:
+        return None
+    names = list(model._frames)
+    index = {name: i for i, name in enumerate(names)}
+    index["station"] = len(names)
+    frames = [model._frames[name] for name in names] + [(-1, model.B_S_T)]
+    return module.Chain(model.pre, model.post, model.is_revolute.tolist(), index, frames,
+                        model.check_configuration, model.check_batch, model.frame_link)
 
 
 def factors_of_joint(model, i):

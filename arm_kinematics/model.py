@@ -86,6 +86,7 @@ class RobotModel:
                       self.link_axes, self.link_axis_points, *self.pre, *self.post):
             array.setflags(write=False)
         self._kernel = None
+        self._native = None        # the compiled chain; False once known to be missing
         self._fast = None
 
     # ---- construction -------------------------------------------------------------------
@@ -181,8 +182,8 @@ class RobotModel:
     def link_frames(self, q):
         """F12/F13. (n+1, 4, 4): ^0_i T for i = 0..n (frame 0 is the base {B}).
 
-        Runs the compiled path (:class:`arm_kinematics.pinocchio_model.PublicKinematics`);
-        :meth:`link_frames_dh_product` is the textbook product it is tested against.
+        Runs the compiled kernel (:meth:`fast`); :meth:`link_frames_dh_product` is the textbook
+        product it is tested against.
         """
         return (self._fast or self._build_fast()).link_frames(q)
 
@@ -230,7 +231,7 @@ class RobotModel:
     def fk(self, q, frame="tool", reference="base"):
         """F12/F59. 4×4 pose of a named frame in `reference` (default {B}): ^ref_frame T(q).
 
-        Runs the compiled path; :meth:`fk_dh_product` is the textbook formulation.
+        Runs the compiled kernel (:meth:`fast`); :meth:`fk_dh_product` is the textbook formulation.
 
         >>> import pathlib
         >>> m = RobotModel.from_yaml(pathlib.Path(__file__).parents[1] / "config/robots/planar_3r.yaml")
@@ -250,14 +251,28 @@ class RobotModel:
     # ---- the compiled paths -----------------------------------------------------------------
     @property
     def fast(self):
-        """The compiled single-configuration path (``pinocchio_model.PublicKinematics``)."""
+        """The compiled single-configuration path: the C++ chain kernel
+        (:func:`arm_kinematics.fast_kinematics.native_chain`), or, when it is not built,
+        Pinocchio (``pinocchio_model.PublicKinematics``). Both check q and frame names as
+        :meth:`check_configuration` and :meth:`frame_link` do."""
         return self._fast or self._build_fast()
 
+    @property
+    def native(self):
+        """The compiled chain kernel (``arm_kinematics._native.chain.Chain``), or None if not built."""
+        if self._native is None:
+            from arm_kinematics.fast_kinematics import native_chain
+            self._native = native_chain(self) or False
+        return self._native or None
+
     def _build_fast(self):
-        from arm_kinematics.pinocchio_model import PublicKinematics
-        self._fast = fast = PublicKinematics(self)
-        # From now on model.fk(q) is the compiled closure itself (an instance attribute wins
-        # over the method): one Python call less per call, ~10 % of a ~1 µs FK.
+        fast = self.native
+        if fast is None:
+            from arm_kinematics.pinocchio_model import PublicKinematics
+            fast = PublicKinematics(self)
+        self._fast = fast
+        # From now on model.fk(q) is the compiled function itself (an instance attribute wins
+        # over the method): no Python frame at all between the caller and the kernel.
         self.fk, self.jacobian, self.link_frames = fast.fk, fast.jacobian, fast.link_frames
         return fast
 
@@ -266,7 +281,7 @@ class RobotModel:
         state = dict(self.__dict__)
         for key in ("fk", "jacobian", "link_frames"):
             state.pop(key, None)
-        state["_fast"] = state["_kernel"] = None
+        state["_fast"] = state["_kernel"] = state["_native"] = None
         return state
 
     # ---- batch forward kinematics and Jacobians -------------------------------------------
@@ -279,7 +294,13 @@ class RobotModel:
         return self._kernel
 
     def fk_batch(self, Q, frame="tool"):
-        """F12/F13 vectorised: (N, n) configurations → (N, 4, 4) poses of `frame` in {B}."""
+        """F12/F13 vectorised: (N, n) configurations → (N, 4, 4) poses of `frame` in {B}.
+
+        Runs the compiled kernel; without it, the numpy :attr:`kernel`.
+        """
+        native = self.native
+        if native is not None:
+            return native.fk_batch(Q, frame)
         Q = self.check_batch(Q)
         if frame == "station":
             return np.broadcast_to(self.B_S_T, (Q.shape[0], 4, 4)).copy()
@@ -289,10 +310,16 @@ class RobotModel:
 
     def link_frames_batch(self, Q):
         """(N, n) → (N, n+1, 4, 4): every link frame ^0_i T for every configuration."""
+        native = self.native
+        if native is not None:
+            return native.link_frames_batch(Q)
         return self.kernel.all_frames(self.check_batch(Q))
 
     def jacobian_batch(self, Q, frame="base", tip="tool"):
         """F22/F23 vectorised: (N, n) → (N, 6, n) Jacobians of `tip`'s origin, rows [v; ω], in `frame`."""
+        native = self.native
+        if native is not None:
+            return native.jacobian_batch(Q, frame, tip)
         Q = self.check_batch(Q)
         k, offset = self._lookup(tip)
         J, _ = self.kernel.jacobians(Q, k, np.eye(4) if offset is None else offset)
@@ -319,7 +346,7 @@ class RobotModel:
     def jacobian(self, q, frame="base", tip="tool"):
         """F22/F23. 6×n geometric Jacobian of `tip`'s origin, rows [v; ω], expressed in `frame`.
 
-        Runs the compiled path; :meth:`jacobian_from_axes` is the textbook formulation (and
+        Runs the compiled kernel (:meth:`fast`); :meth:`jacobian_from_axes` is the textbook formulation (and
         ``velocities.jacobian_from_propagation`` the velocity-propagation one).
         """
         return (self._fast or self._build_fast()).jacobian(q, frame, tip)
