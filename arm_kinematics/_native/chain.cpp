@@ -157,6 +157,12 @@ PyObject* chain_jacobian_batch(ChainObject* self, PyObject* const* args, Py_ssiz
     return out;
 }
 
+// index(name): the index of a named frame, as solve() takes its tip (UnknownFrameError if unknown).
+PyObject* chain_index(ChainObject* self, PyObject* name) {
+    const int k = frame_index(self, name, self->tool);
+    return k < 0 ? nullptr : PyLong_FromLong(k);
+}
+
 // n values of a vector (any float-convertible sequence), infinities allowed.
 bool read_values(PyObject* object, int n, double* out, const char* name) {
     if (read_vector(object, n, out, false)) return true;
@@ -257,6 +263,7 @@ PyMethodDef chain_methods[] = {
      METH_FASTCALL | METH_KEYWORDS, "link_frames_batch(Q): (N, n+1, 4, 4)."},
     {"jacobian_batch", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)(void)>(chain_jacobian_batch)),
      METH_FASTCALL | METH_KEYWORDS, "jacobian_batch(Q, frame='base', tip='tool'): (N, 6, n)."},
+    {"index", reinterpret_cast<PyCFunction>(chain_index), METH_O, "index(name): the index of a named frame."},
     {"solve", reinterpret_cast<PyCFunction>(reinterpret_cast<void (*)(void)>(chain_solve)), METH_FASTCALL,
      "solve(tip, goal, seed, lower, upper, active, position_tolerance, orientation_tolerance, budget_s, "
      "random_seed, all_solutions, max_attempts, settings): numeric IK (see arm_kinematics/ik/numeric.py)."},
