@@ -42,8 +42,11 @@ def sample_count(samples=None):
     return int(os.environ.get("ARM_BENCH_IK_SAMPLES", os.environ.get("ARM_BENCH_SAMPLES", 10_000)))
 
 
-def measure(model, solver, samples, rng_seed=2015, timeout=TIMEOUT):
-    """(success flags, solve times in s) for `samples` random goals of `model`."""
+def measure(model, solver, samples, rng_seed=2015, timeout=TIMEOUT, cpu_times=None):
+    """(success flags, solve times in s) for `samples` random goals of `model`.
+
+    cpu_times: a list that receives each solve's CPU time (s, this thread), if given.
+    """
     rng = np.random.default_rng(rng_seed)
     Q = rng.uniform(model.lower, model.upper, (samples, model.n))
     goals = model.fk_batch(Q)
@@ -52,10 +55,12 @@ def measure(model, solver, samples, rng_seed=2015, timeout=TIMEOUT):
     success = np.zeros(samples, dtype=bool)
     times = np.zeros(samples)
     for k in range(samples):
-        start = time.perf_counter()
+        start, cpu_start = time.perf_counter(), time.thread_time()
         r = solve_ik(model, goals[k], seed=seed, solver=solver, timeout=timeout,
                      position_tolerance=TOLERANCE, orientation_tolerance=TOLERANCE)
         times[k] = time.perf_counter() - start
+        if cpu_times is not None:
+            cpu_times.append(time.thread_time() - cpu_start)
         success[k] = r.success
     return success, times
 
@@ -80,10 +85,18 @@ def run(samples=None):
         print(f"{name}.median: {np.median(ms):.4f} ms")
         print(f"{name}.p99: {np.percentile(ms, 99):.4f} ms")
         if solver == "numeric":
-            slow, _ = measure(model, solver, samples, timeout=TIMEOUT / SLOWER)
+            cpu = []
+            slow, _ = measure(model, solver, samples, timeout=TIMEOUT / SLOWER, cpu_times=cpu)
             rate = 100.0 * slow.mean()
             print(f"{name}.success_at_timeout_over_{SLOWER:g}: {rate:.2f} % (as on a {SLOWER:g}x slower "
                   f"machine)  {mark(rate, 99.9, '%', higher=True)}")
+            # a failure that used less CPU than its budget was not run for most of it: the
+            # process was descheduled (a loaded machine), the solver did not run out of work
+            failed = int(np.sum(~slow))
+            starved = int(np.sum(~slow & (np.array(cpu) < 0.5 * TIMEOUT / SLOWER)))
+            print(f"{name}.failures_descheduled_at_timeout_over_{SLOWER:g}: {starved} of {failed} "
+                  f"(CPU time < half the budget; success without them "
+                  f"{100.0 * (slow.sum() + starved) / samples:.2f} %)")
         sys.stdout.flush()
 
 

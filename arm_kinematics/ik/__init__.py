@@ -4,7 +4,7 @@ Modules: :mod:`~arm_kinematics.ik.goals` (goal checks, {S}/{T} → {W} mapping, 
 :mod:`~arm_kinematics.ik.chain` (any chain → canonical modified DH; limits and seed ranking),
 :mod:`~arm_kinematics.ik.pieper` (Pieper's closed form, F15, F16),
 :mod:`~arm_kinematics.ik.planar` (planar 3R closed form),
-:mod:`~arm_kinematics.ik.numeric` (Levenberg–Marquardt with restarts, Pinocchio backend),
+:mod:`~arm_kinematics.ik.numeric` (Levenberg–Marquardt with restarts, compiled; numpy reference on Pinocchio),
 :mod:`~arm_kinematics.ik.solve` (``solve_ik`` and ``IKResult``).
 """
 from arm_kinematics.ik.solve import (

@@ -47,13 +47,18 @@ import pinocchio as pin
 from arm_kinematics.ik.goals import pose_errors
 from arm_kinematics.pinocchio_model import build_pinocchio_model
 
-DAMPING_GAIN = 0.05           # c in λ = c‖e‖² + λ₀ (tuned on the Panda and UR5 benchmarks)
+# Tuned with the compiled solver on the TRAC-IK protocol (10,000 goals each, UR5 and Panda) by
+# iterations and CPU time per solve, which do not depend on the machine's load: c in 0.01–0.2,
+# λ₀ in 1e-9–1e-4 (1e-4 slows the last digits: 5× the iterations), stall window 3–8, 1–64
+# candidates. 16 candidates at w = 0.3 halve the Panda's worst case (1,031 → 544 iterations)
+# for 7 % more CPU than 8 at w = 0.1; means are 12.7 (UR5) and 13.5 (Panda) iterations.
+DAMPING_GAIN = 0.05           # c in λ = c‖e‖² + λ₀
 DAMPING_FLOOR = 1e-9          # λ₀: keeps JᵀJ + λI invertible at exact singularities
 MAX_ITERATIONS = 60           # per descent before a restart
 STALL_ITERATIONS = 5          # restart when ‖e‖ has not halved over this many iterations
 WRAP_FULL_TURNS = True        # a joint whose limits span ≥ 2π goes round instead of stopping
-RESTART_CANDIDATES = 8        # random configurations drawn per restart; the descent starts ...
-RESTART_WEIGHT = 0.1          # ... from the one with the least ‖e_p‖ + w ‖e_o‖ (m, w in m/rad)
+RESTART_CANDIDATES = 16       # random configurations drawn per restart; the descent starts ...
+RESTART_WEIGHT = 0.3          # ... from the one with the least ‖e_p‖ + w ‖e_o‖ (m, w in m/rad)
 
 TWO_PI = 2.0 * math.pi
 _MASK64 = (1 << 64) - 1
