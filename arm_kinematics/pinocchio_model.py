@@ -184,7 +184,8 @@ class KinematicsBackend:
 
 
 class PublicKinematics:
-    """The compiled path behind ``RobotModel.fk``, ``.jacobian`` and ``.link_frames`` (F12, F22, F23).
+    """Pinocchio behind ``RobotModel.fk``, ``.jacobian``, ``.link_frames`` when the compiled chain
+    kernel (``arm_kinematics._native.chain``) is not built (F12, F22, F23).
 
     Same contract as the textbook methods (``RobotModel.fk_dh_product``, ``link_frames_dh_product``,
     ``jacobian_from_axes``), which stay as the readable reference the tests compare against.

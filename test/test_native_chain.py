@@ -143,6 +143,25 @@ def test_without_the_kernel_the_python_paths_answer(monkeypatch):
     check_answer(m, r, m.fk(q))
 
 
+@pytest.mark.parametrize("name", ["stanford.yaml", "ur5.urdf"])
+def test_the_fallback_paths_are_the_textbook_formulation(name):
+    """What answers without the kernel: Pinocchio for single calls, numpy ChainKernel for batches."""
+    from arm_kinematics.fast_kinematics import ChainKernel
+    from arm_kinematics.pinocchio_model import PublicKinematics
+    m = load(ROBOTS / name)
+    fallback, kernel = PublicKinematics(m), ChainKernel(m)
+    Q = sample(m, np.random.default_rng(4), 20)
+    for k, q in enumerate(Q):
+        assert np.abs(fallback.link_frames(q) - m.link_frames_dh_product(q)).max() < TOL
+        assert np.abs(kernel.all_frames(Q[k:k + 1])[0] - m.link_frames_dh_product(q)).max() < TOL
+        for frame in ("tool", "link_2"):
+            assert np.abs(fallback.fk(q, frame, "station") - m.fk_dh_product(q, frame, "station")).max() < TOL
+            J = m.jacobian_from_axes(q, "link_1", frame)
+            assert np.abs(fallback.jacobian(q, "link_1", frame) - J).max() < TOL
+            batch, _ = kernel.jacobians(Q[k:k + 1], *m.frame_link(frame))
+            assert np.abs(batch[0] - m.jacobian_from_axes(q, "base", frame)).max() < TOL
+
+
 # ---- numeric IK: compiled against the reference ------------------------------------------------
 def test_splitmix64_reference_values():
     # SplitMix64 seeded with 0: first outputs 0xE220A8397B1DCDAF, 0x6E789E6AA1B965F4 (published vectors)
