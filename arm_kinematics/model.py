@@ -287,7 +287,7 @@ class RobotModel:
     # ---- batch forward kinematics and Jacobians -------------------------------------------
     @property
     def kernel(self):
-        """The compiled batch kernel (:class:`arm_kinematics.fast_kinematics.ChainKernel`)."""
+        """The numpy batch kernel (:class:`~arm_kinematics.fast_kinematics.ChainKernel`): the fallback."""
         if self._kernel is None:
             from arm_kinematics.fast_kinematics import ChainKernel
             self._kernel = ChainKernel(self)
