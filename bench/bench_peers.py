@@ -117,16 +117,20 @@ def numeric_peer(name):
     solve_ik(model, goals[0], seed=seed, solver="numeric", tip=tip)
     ets.ik_LM(goals[0], q0=seed)
     ours_ok, theirs_ok, ours_t, theirs_t, iterations = 0, 0, [], [], []
+    ours_cpu, theirs_cpu, descheduled = [], [], 0      # thread CPU time: a preempted call's wait is not in it
     for T in goals:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.thread_time()
         r = solve_ik(model, T, seed=seed, solver="numeric", tip=tip, timeout=TIMEOUT,
                      position_tolerance=TOLERANCE, orientation_tolerance=TOLERANCE)
         ours_t.append(time.perf_counter() - start)
+        ours_cpu.append(time.thread_time() - cpu)
         ours_ok += r.success
+        descheduled += not r.success and ours_cpu[-1] < 0.5 * TIMEOUT
         iterations.append(r.iterations)
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.thread_time()
         s = ets.ik_LM(T, q0=seed, tol=1e-12)      # E = ½eᵀe ≤ 1e-12: |e| ≤ 1.4e-6, inside our 1e-5
         elapsed = time.perf_counter() - start
+        theirs_cpu.append(time.thread_time() - cpu)
         theirs_t.append(elapsed)
         if s.success and elapsed <= TIMEOUT and model.within_limits(s.q, 1e-12):
             e = pose_errors(model.fk(np.asarray(s.q, float), tip), T)
@@ -139,6 +143,10 @@ def numeric_peer(name):
           f"{ours:.3f} ms mean, {np.mean(iterations):.1f} iterations mean")
     print(f"peers.{name}.numeric.rtb_ik_LM: {theirs_rate:.2f} %, {theirs:.3f} ms mean")
     print(f"peers.{name}.numeric.ratio_ours_over_rtb: {ours / theirs:.2f} x  {mark(ours / theirs, 1.0, 'x')}")
+    cpu_ours, cpu_theirs = 1e3 * np.mean(ours_cpu), 1e3 * np.mean(theirs_cpu)
+    print(f"peers.{name}.numeric.cpu_time_ours_rtb: {cpu_ours:.3f} ms, {cpu_theirs:.3f} ms mean, "
+          f"{cpu_ours / cpu_theirs:.2f} x; our failures descheduled (CPU time < half the budget): "
+          f"{descheduled} of {SAMPLES - ours_ok}")
 
 
 def run():
