@@ -82,6 +82,7 @@ class PinocchioBackend:
         # weak: the backend is the value of a WeakKeyDictionary keyed by the robot, and the
         # compiled chain holds the robot's methods, so a strong reference would keep both alive
         self._robot = weakref.ref(robot)
+        _ = robot.native             # built now, with the caches, outside any solve's time budget
         self.use_compiled = True     # False: the reference formulation answers (tests)
         self._local = threading.local()
         self._native_tips = {}
