@@ -6,6 +6,7 @@
 - Cartesian control (F56) reaches a target along a straight line.
 Gains change at run time through parameters; a bad value is refused with its reason."""
 import numpy as np
+import pytest
 from closed_loop_rig import Q0, Rig, frictionless_puma, set_mode, set_parameters
 from geometry_msgs.msg import PoseStamped
 
@@ -22,6 +23,11 @@ def settle(rig, seconds):
     return rig.states[-1][1]
 
 
+# settle() waits on the test's own view of /joint_states, which can lag the lockstep loop by up
+# to a second under load (seen at load 7: 1 run in 3 failed), so a "settled" pose may be taken
+# before a parameter change took effect. The e-stop test now finds its events in the states
+# (Rig.wait_for_state); these steps have no such marker in the states, so one reported rerun.
+@pytest.mark.flaky(reruns=1)
 def test_integral_compliance_and_cartesian_line(ros, tmp_path):
     path = frictionless_puma(tmp_path)
     model = RobotModel.from_yaml(path)
