@@ -10,6 +10,11 @@ mutated function (it records that in a first, unmutated run) and stops at the fi
     ./arm mutate                          every target, one after the other
     ./arm mutate arm_dynamics             one target
     ./arm mutate arm_dynamics actuator    one file of a target (arm_dynamics/actuator.py)
+    ./arm mutate arm_dynamics inertia,lagrange   several files of a target
+    ./arm mutate arm_control.controllers --resume   continue an interrupted run
+    ./arm mutate arm_control.controllers --recheck-only --not-checked --tests a,b
+                                          finish an interrupted run in fresh processes with a
+                                          fast-first test selection (see recheck)
 
 The summary (killed / survived / timeout per file) is printed and written to
 build/mutate/<target>/summary.txt, with the diff of every surviving mutant in survivors.txt.
@@ -38,11 +43,16 @@ DYNAMICS_TESTS = ["test_accelerations", "test_actuator", "test_dynamics_pinocchi
                   "test_lagrange", "test_newton_euler"]
 TRAJECTORY_TESTS = ["test_trajectory_cartesian", "test_trajectory_lspb", "test_trajectory_planner",
                     "test_trajectory_polynomial", "test_trajectory_ruckig"]
+# The control laws' pure tests (closed loops on the pure simulator; test_closed_loop_force is a
+# ROS node test and is left out) and the trajectory execution that drives computed torque.
+CONTROLLER_TESTS = ["test_controllers_joint", "test_controllers_cartesian", "test_controllers_force",
+                    "test_arm_controller_trajectory"]
 TARGETS = {
     # target: (source path mutated, test files, doctest paths)
     "arm_kinematics": ("arm_kinematics", KINEMATICS_TESTS, ["arm_kinematics"]),
     "arm_dynamics": ("arm_dynamics", DYNAMICS_TESTS, ["arm_dynamics"]),
     "arm_control.trajectory": ("arm_control/trajectory", TRAJECTORY_TESTS, ["arm_control/trajectory"]),
+    "arm_control.controllers": ("arm_control/controllers", CONTROLLER_TESTS, ["arm_control/controllers"]),
     "arm_control.simulation": ("arm_control/simulation.py", ["test_simulation"],
                                ["arm_control/simulation.py"]),
 }
@@ -51,9 +61,13 @@ PACKAGES = ["arm_kinematics", "arm_dynamics", "arm_control"]
 NOT_MUTATED = ["*/nodes/*"]
 
 
+def work_dir(target, only_file):
+    return ROOT / "build" / "mutate" / (f"{target}-{only_file}" if only_file else target)
+
+
 def write_scratch(target, only_file):
     source, tests, doctests = TARGETS[target]
-    work = ROOT / "build" / "mutate" / (f"{target}-{only_file}" if only_file else target)
+    work = work_dir(target, only_file)
     # mutants/ keeps mutmut's cached results; a fresh copy of the sources invalidates them.
     shutil.rmtree(work, ignore_errors=True)
     work.mkdir(parents=True)
@@ -70,7 +84,8 @@ def write_scratch(target, only_file):
         # arm_control is copied whole except the mutated part (mutmut copies that itself).
         other += [str(p.relative_to(ROOT)) for p in (ROOT / "arm_control").iterdir()
                   if p.name != "__pycache__" and not source.startswith(str(p.relative_to(ROOT)))]
-    only = [f"{source}/{only_file}.py"] if only_file else []
+    # one file, or several separated by commas (a target run file by file, or a part of it)
+    only = [f"{source}/{f}.py" for f in only_file.split(",")] if only_file else []
     lines = ["[mutmut]", f"source_paths = {source}", "also_copy =", *[f"    {p}" for p in other],
              "do_not_mutate =", *[f"    {p}" for p in NOT_MUTATED],
              "pytest_add_cli_args_test_selection =", *[f"    {a}" for a in selection],
@@ -93,17 +108,25 @@ def mutmut_statuses(work):
     return statuses
 
 
-def recheck(work, target, max_children, match="", sample=0):
+def recheck(work, target, max_children, match="", sample=0, tests=(), statuses=("survived",)):
     """Run survivors again in a fresh process with their file's tests (see RECHECK_WHY):
-    all of them, or those whose name contains `match`, or a seeded sample of `sample`."""
+    all of them, or those whose name contains `match`, or a seeded sample of `sample`.
+
+    `tests` (test file stems, run in this order, fastest first, copied fresh from the worktree's
+    test/) replaces the file's tests: new tests checked against the last run's survivors, or
+    the mutants an interrupted run left `not checked` (statuses=("not checked",)) run with a
+    fast selection first. A mutant is killed when a test fails, as in mutmut."""
     import random
     from concurrent.futures import ThreadPoolExecutor
 
-    source, tests, _ = TARGETS[target]
+    source, own_tests, _ = TARGETS[target]
+    chosen, tests = list(tests), own_tests
     done_path = work / "recheck.json"
     done = json.loads(done_path.read_text()) if done_path.exists() else {}
     todo = [n for n, s in mutmut_statuses(work).items()
-            if s == "survived" and n not in done and match in n]
+            if s in statuses and done.get(n) != "killed" and (chosen or n not in done) and match in n]
+    for t in chosen:
+        shutil.copy(ROOT / "test" / f"{t}.py", work / "mutants" / "test" / f"{t}.py")
     if sample and sample < len(todo):
         todo = sorted(random.Random(14).sample(todo, sample))
     print(f"[mutate] {target}: rechecking {len(todo)} survivors in fresh processes", flush=True)
@@ -115,6 +138,8 @@ def recheck(work, target, max_children, match="", sample=0):
         own = [f"test/{t}.py" for t in tests
                if stem in t or re.search(rf"\b{stem}\b", (ROOT / "test" / f"{t}.py").read_text())]
         own = own or [f"test/{t}.py" for t in tests]
+        if chosen:
+            own = [f"test/{t}.py" for t in chosen]
         env = dict(os.environ, MUTANT_UNDER_TEST=name, PYTHONDONTWRITEBYTECODE="1", OMP_NUM_THREADS="1")
         cmd = [str(VENV_PYTHON), "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "--rootdir=.",
                "-o", "addopts=", *own]
@@ -150,8 +175,8 @@ def summarise(work, target):
     rechecked_path = work / "recheck.json"
     rechecked = json.loads(rechecked_path.read_text()) if rechecked_path.exists() else {}
     for name, status in mutmut_statuses(work).items():
-        if status == "survived" and rechecked.get(name) == "killed":
-            status = "killed"
+        if status in ("survived", "not checked") and name in rechecked:
+            status = rechecked[name]
         counts[_file_of(name)][status] += 1
         if status == "survived":
             survivors.append(name)
@@ -252,12 +277,14 @@ def _file_of(mutant_name):
     return dotted.replace(".", "/") + ".py"
 
 
-def run(target, only_file, max_children):
-    work = write_scratch(target, only_file)
-    return run_in(work, target, max_children)
+def run(target, only_file, max_children, resume=False, fresh_recheck=True):
+    work = work_dir(target, only_file)
+    if not (resume and (work / "mutants").is_dir()):
+        work = write_scratch(target, only_file)
+    return run_in(work, target, max_children, fresh_recheck)
 
 
-def run_in(work, target, max_children):
+def run_in(work, target, max_children, fresh_recheck=True):
     env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
     env.pop("VIRTUAL_ENV", None)
     start = time.monotonic()
@@ -267,7 +294,8 @@ def run_in(work, target, max_children):
     with open(work / "mutmut.log", "w") as log:
         code = subprocess.run(cmd, cwd=work, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
     print(f"[mutate] {target}: mutmut exit {code} after {time.monotonic() - start:.0f} s", flush=True)
-    recheck(work, target, max_children)
+    if fresh_recheck:
+        recheck(work, target, max_children)
     print(summarise(work, target), flush=True)
     return code
 
@@ -276,30 +304,44 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="./arm mutate", description=__doc__.split("\n")[0])
     parser.add_argument("target", nargs="?", choices=sorted(TARGETS),
                         help="package to mutate (all if omitted)")
-    parser.add_argument("file", nargs="?", help="one module of the target, e.g. actuator")
-    parser.add_argument("--max-children", type=int, default=2, help="parallel mutant runs (2 cores here)")
+    parser.add_argument("file", nargs="?", help="one module of the target, e.g. actuator, or several: a,b")
+    parser.add_argument("--max-children", type=int, default=2,
+                        help="parallel mutant runs (2 cores shared here: never more than 2)")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue the last (interrupted) run of the target: mutmut skips the "
+                             "mutants it has a result for (the sources must not have changed)")
+    parser.add_argument("--no-recheck", action="store_true",
+                        help="do not rerun the survivors in fresh processes (RECHECK_WHY) at the end; "
+                             "for code with nothing built at import time")
     parser.add_argument("--summary", action="store_true",
                         help="only summarise the last (possibly interrupted) run, do not mutate")
     parser.add_argument("--recheck-only", action="store_true",
                         help="only rerun the last run's survivors in fresh processes, then summarise")
     parser.add_argument("--match", default="", help="recheck only survivors whose name contains this")
     parser.add_argument("--sample", type=int, default=0, help="recheck only a seeded sample of this many")
+    parser.add_argument("--tests", default="",
+                        help="recheck with these test files (comma-separated stems, fastest first)")
+    parser.add_argument("--not-checked", action="store_true",
+                        help="recheck the mutants the last run left not checked (with --tests)")
     args = parser.parse_args(argv)
     if not MUTMUT.exists():
         sys.exit(f"{MUTMUT} is missing: ./arm mutate creates it")
     targets = [args.target] if args.target else list(TARGETS)
     if args.summary:
         for t in targets:
-            work = ROOT / "build" / "mutate" / (f"{t}-{args.file}" if args.file else t)
+            work = work_dir(t, args.file)
             print(summarise(work, t) if (work / "mutants").is_dir() else f"{t}: no run in {work}")
         return 0
     if args.recheck_only:
         for t in targets:
-            work = ROOT / "build" / "mutate" / (f"{t}-{args.file}" if args.file else t)
-            recheck(work, t, args.max_children, args.match, args.sample)
+            work = work_dir(t, args.file)
+            tests = [x for x in args.tests.split(",") if x]
+            statuses = ("not checked",) if args.not_checked else ("survived",)
+            recheck(work, t, min(args.max_children, 2), args.match, args.sample, tests, statuses)
             print(summarise(work, t), flush=True)
         return 0
-    codes = [run(t, args.file, args.max_children) for t in targets]
+    max_children = min(args.max_children, 2)
+    codes = [run(t, args.file, max_children, args.resume, not args.no_recheck) for t in targets]
     return max(codes)
 
 
