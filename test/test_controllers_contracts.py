@@ -3,6 +3,9 @@ by mutation testing, docs/mutation/arm_control.controllers.md): the model scalin
 test against M's linearity in the masses, the bandwidth gains as pole placements, every gain field
 named in its error, and the references built from a trajectory or a straight line."""
 
+import copy
+import dataclasses
+
 import numpy as np
 import pytest
 from controller_samples import ideal_puma_model, puma_model
@@ -84,6 +87,16 @@ def test_scaled_model_scales_the_viscous_friction_too(tmp_path):
     np.testing.assert_allclose(joint_damping(scaled), 0.4 * joint_damping(viscous), rtol=1e-12)
 
 
+def test_model_based_control_names_the_links_without_inertial_data():
+    puma = puma_model()
+    bare = copy.copy(puma)
+    without = (puma.joint_names[1], puma.joint_names[4])
+    bare.joints = tuple(dataclasses.replace(j, inertial=None) if j.name in without else j
+                        for j in puma.joints)
+    _raises_exactly("model-based control needs inertial data for every link; missing for joint(s) "
+                    f"{puma.joint_names[1]}, {puma.joint_names[4]}", ControlModel, bare)
+
+
 @pytest.mark.parametrize("factors, message", [
     ((0.0, 1.0), "mass_factor must be finite and > 0, got 0.0"),
     ((-2.0, 1.0), "mass_factor must be finite and > 0, got -2.0"),
@@ -129,6 +142,10 @@ def _hybrid(**changes):
     (_hybrid(k_if=-1.0), "HybridGains.k_if must be >= 0"),
     (_hybrid(environment_stiffness=0.0), "HybridGains.environment_stiffness must be finite and > 0"),
     (_hybrid(force_integral_limit=-1.0), "HybridGains.force_integral_limit must be >= 0"),
+    (CartesianGains(kp=[1.0, 2.0], kv=1.0),
+     "CartesianGains.kp must be a number or 6 numbers, got shape (2,)"),
+    (CartesianGains(kp=1.0, kv=np.inf),
+     "CartesianGains.kv must be finite, got [inf, inf, inf, inf, inf, inf]"),
     (_hybrid(force_axes=[True] * 5),
      "HybridGains.force_axes must be 6 booleans, got [True, True, True, True, True]"),
     (_hybrid(force_axes=[0, 0, 1, 0, 0, 0]),
@@ -141,6 +158,7 @@ def test_every_gain_field_is_checked_by_name(gains, message):
 
 
 def test_hybrid_gains_sized_hold_the_force_axes_as_six_booleans():
+    assert _hybrid(environment_stiffness=0.5).check() == ""      # a soft environment, k_e < 1 N/m
     gains = _hybrid(force_axes=[False, False, True, False, False, True], force_integral_limit=np.inf).sized(6)
     assert isinstance(gains.force_axes, np.ndarray) and gains.force_axes.dtype == bool
     np.testing.assert_array_equal(gains.force_axes, [False, False, True, False, False, True])

@@ -267,3 +267,4 @@ def test_hybrid_passes_actuators_false_on():
     with_drives = with_drives.compute(state, reference, DT).tau
     assert np.abs(with_drives - bare).max() > 1e-3
 
+

@@ -123,8 +123,10 @@ def recheck(work, target, max_children, match="", sample=0, tests=(), statuses=(
     chosen, tests = list(tests), own_tests
     done_path = work / "recheck.json"
     done = json.loads(done_path.read_text()) if done_path.exists() else {}
+    # a survivor is mutmut's, or one an earlier recheck of a `not checked` mutant let survive
     todo = [n for n, s in mutmut_statuses(work).items()
-            if s in statuses and done.get(n) != "killed" and (chosen or n not in done) and match in n]
+            if (s in statuses or (s == "not checked" and done.get(n) == "survived"))
+            and done.get(n) != "killed" and (chosen or n not in done) and match in n]
     for t in chosen:
         shutil.copy(ROOT / "test" / f"{t}.py", work / "mutants" / "test" / f"{t}.py")
     if sample and sample < len(todo):
@@ -153,8 +155,8 @@ def recheck(work, target, max_children, match="", sample=0, tests=(), statuses=(
     with ThreadPoolExecutor(max_children) as pool:
         for k, (name, status) in enumerate(pool.map(one, todo)):
             done[name] = status
+            done_path.write_text(json.dumps(done, indent=1))      # an interrupted recheck keeps its results
             if k % 20 == 0 or k == len(todo) - 1:
-                done_path.write_text(json.dumps(done, indent=1))
                 print(f"[mutate]   {k + 1}/{len(todo)} rechecked", flush=True)
     done_path.write_text(json.dumps(done, indent=1))
 
