@@ -1,0 +1,73 @@
+"""The dynamics entry points no pure test called (found by mutation testing, docs/mutation.md):
+``state_space_terms`` of each method, Lagrange's tool-wrench torques, Pinocchio's inverse
+dynamics with a tool wrench and its Coriolis matrix — each against a second formulation
+(Newton–Euler, or Christoffel symbols), on the PUMA 560 and the Stanford arm (prismatic joint)."""
+import numpy as np
+import pytest
+from robot_samples import ROBOTS
+
+from arm_dynamics import coriolis_torques, gravity_torques, inverse_dynamics, state_space_terms
+from arm_dynamics.lagrange import coriolis_matrix, tool_wrench_torques
+from arm_dynamics.pinocchio_backend import coriolis_matrix_pinocchio
+from arm_kinematics import RobotModel
+
+METHODS = ("newton_euler", "lagrange", "pinocchio")
+
+
+@pytest.fixture(scope="module", params=["puma560", "stanford"])
+def model(request):
+    return RobotModel.from_yaml(ROBOTS / f"{request.param}.yaml")
+
+
+def _states(model, seed, count=3):
+    rng = np.random.default_rng(seed)
+    return rng.uniform(-1.2, 1.2, (count, model.n))
+
+
+def test_state_space_terms_of_every_method_rebuild_inverse_dynamics(model):
+    """M q̈ + V + G of each method is Pinocchio's RNEA τ; G is the other methods' G."""
+    q, qd, qdd = _states(model, 71)
+    reference = inverse_dynamics(model, q, qd, qdd, method="pinocchio")
+    G_newton_euler = gravity_torques(model, q)
+    for method in METHODS:
+        M, V, G = state_space_terms(model, q, qd, method=method)
+        scale = np.abs(reference).max()
+        np.testing.assert_allclose(M @ qdd + V + G, reference, rtol=1e-9, atol=1e-9 * scale)
+        np.testing.assert_allclose(G, G_newton_euler, rtol=1e-9, atol=1e-9 * scale)
+        np.testing.assert_allclose(V, coriolis_torques(model, q, qd, method="lagrange"), rtol=1e-8,
+                                   atol=1e-9 * scale)
+    with pytest.raises(ValueError, match="method"):
+        state_space_terms(model, q, qd, method="euler")
+
+
+def test_tool_wrench_torques_are_newton_euler_s_and_pinocchio_s(model):
+    """τ(F) of Lagrange's Jᵀ F equals Newton–Euler's τ(q, 0, 0, F) − G and Pinocchio's RNEA with
+    the wrench as an external force; batched with one wrench for every configuration."""
+    rng = np.random.default_rng(72)
+    Q = _states(model, 73, count=4)
+    wrench_T = rng.uniform(-20.0, 20.0, 6)
+    zeros = np.zeros(model.n)
+    for q in Q:
+        by_newton_euler = inverse_dynamics(model, q, zeros, zeros, tool_wrench=wrench_T)
+        by_newton_euler -= gravity_torques(model, q)
+        np.testing.assert_allclose(tool_wrench_torques(model, q, wrench_T), by_newton_euler,
+                                   rtol=1e-9, atol=1e-9)
+        qd, qdd = rng.uniform(-1.0, 1.0, (2, model.n))
+        by_pinocchio = inverse_dynamics(model, q, qd, qdd, method="pinocchio", tool_wrench=wrench_T)
+        np.testing.assert_allclose(by_pinocchio, inverse_dynamics(model, q, qd, qdd, tool_wrench=wrench_T),
+                                   rtol=1e-9, atol=1e-9)
+    batch = tool_wrench_torques(model, Q, wrench_T)
+    assert batch.shape == (4, model.n)
+    np.testing.assert_allclose(batch[2], tool_wrench_torques(model, Q[2], wrench_T), rtol=1e-12, atol=1e-12)
+
+
+def test_pinocchio_coriolis_matrix_is_the_christoffel_one(model):
+    """C(q, q̇) of ``computeCoriolisMatrix`` equals the Christoffel-symbol C of the Lagrangian
+    formulation, and C q̇ is Newton–Euler's V; batched too."""
+    Q, QD = _states(model, 74, count=3), _states(model, 75, count=3)
+    C = coriolis_matrix_pinocchio(model, Q, QD)
+    assert C.shape == (3, model.n, model.n)
+    np.testing.assert_allclose(C, coriolis_matrix(model, Q, QD), rtol=1e-8, atol=1e-9)
+    single = coriolis_matrix_pinocchio(model, Q[1], QD[1])
+    np.testing.assert_allclose(single, C[1], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(single @ QD[1], coriolis_torques(model, Q[1], QD[1]), rtol=1e-8, atol=1e-9)
