@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 from robot_samples import ROBOTS
 
-from arm_dynamics import coriolis_torques, gravity_torques, inverse_dynamics, state_space_terms
+from arm_dynamics import (
+    coriolis_torques,
+    gravity_torques,
+    inverse_dynamics,
+    lagrange,
+    pinocchio_backend,
+    state_space_terms,
+)
 from arm_dynamics.lagrange import coriolis_matrix, tool_wrench_torques
 from arm_dynamics.pinocchio_backend import coriolis_matrix_pinocchio
 from arm_kinematics import RobotModel
@@ -71,3 +78,41 @@ def test_pinocchio_coriolis_matrix_is_the_christoffel_one(model):
     single = coriolis_matrix_pinocchio(model, Q[1], QD[1])
     np.testing.assert_allclose(single, C[1], rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(single @ QD[1], coriolis_torques(model, Q[1], QD[1]), rtol=1e-8, atol=1e-9)
+
+
+BACKEND_FUNCTIONS = [(pinocchio_backend.inverse_dynamics_pinocchio, ("q", "qd", "qdd")),
+                     (pinocchio_backend.mass_matrix_pinocchio, ("q",)),
+                     (pinocchio_backend.gravity_torques_pinocchio, ("q",)),
+                     (pinocchio_backend.bias_torques_pinocchio, ("q", "qd")),
+                     (pinocchio_backend.coriolis_torques_pinocchio, ("q", "qd")),
+                     (pinocchio_backend.coriolis_matrix_pinocchio, ("q", "qd")),
+                     (pinocchio_backend.forward_dynamics_pinocchio, ("q", "qd", "tau")),
+                     (lagrange.mass_matrix_lagrange, ("q",)), (lagrange.gravity_torques_lagrange, ("q",)),
+                     (lagrange.link_com_jacobians, ("q",)), (lagrange.mass_matrix_derivatives, ("q",)),
+                     (lagrange.christoffel_symbols, ("q",)), (lagrange.coriolis_matrix, ("q", "qd")),
+                     (lagrange.kinetic_energy, ("q", "qd")), (lagrange.state_space_terms, ("q", "qd"))]
+BACKEND_CASES = [(f, names, i) for f, names in BACKEND_FUNCTIONS for i in range(len(names))]
+
+
+@pytest.mark.parametrize("function, names, index", BACKEND_CASES,
+                         ids=[f"{f.__name__}-{names[i]}" for f, names, i in BACKEND_CASES])
+def test_a_state_of_the_wrong_size_is_named(function, names, index):
+    puma = RobotModel.from_yaml(ROBOTS / "puma560.yaml")
+    states = [np.zeros(6)] * len(names)
+    states[index] = np.zeros(5)
+    with pytest.raises(ValueError, match=rf"^{names[index]} must have shape \(6,\) or \(N, 6\)"):
+        function(puma, *states)
+
+
+def test_one_state_is_the_row_of_a_batch(model):
+    """Every Pinocchio and Lagrange term of one state equals that state's row of a batch."""
+    Q, QD = _states(model, 76, count=3), _states(model, 77, count=3)
+    for function, names in BACKEND_FUNCTIONS:
+        if function is lagrange.link_com_jacobians:
+            continue                                  # one configuration only, by design
+        arguments = [Q, QD, QD][:len(names)]
+        batch = function(model, *arguments)
+        single = function(model, *[a[1] for a in arguments])
+        for b, s in zip(batch if isinstance(batch, tuple) else (batch,),
+                        single if isinstance(single, tuple) else (single,), strict=True):
+            np.testing.assert_allclose(s, b[1], rtol=1e-10, atol=1e-10, err_msg=function.__name__)
