@@ -8,7 +8,7 @@ import dataclasses
 
 import numpy as np
 import pytest
-from controller_samples import ideal_puma_model, puma_model
+from controller_samples import DT, Q0, hybrid_gains, ideal_puma_model, puma_model, raises_exactly
 from robot_samples import ROBOTS
 
 from arm_control.controllers import (
@@ -18,7 +18,6 @@ from arm_control.controllers import (
     ComputedTorqueController,
     ComputedTorqueGains,
     ControlModel,
-    HybridGains,
     MeasuredState,
     line_reference,
     scaled_model,
@@ -29,15 +28,6 @@ from arm_control.trajectory.polynomial import cubic_trajectory
 from arm_dynamics import mass_matrix
 from arm_dynamics.actuator import armature_inertias, joint_damping
 from arm_kinematics import RobotModel
-
-Q0 = np.array([0.0, -0.5, -1.0, 0.0, 0.4, 0.0])
-DT = 0.001
-
-
-def _raises_exactly(message, call, *args):
-    with pytest.raises(ValueError) as caught:
-        call(*args)
-    assert str(caught.value) == message
 
 
 def _coulomb(model):
@@ -93,7 +83,7 @@ def test_model_based_control_names_the_links_without_inertial_data():
     without = (puma.joint_names[1], puma.joint_names[4])
     bare.joints = tuple(dataclasses.replace(j, inertial=None) if j.name in without else j
                         for j in puma.joints)
-    _raises_exactly("model-based control needs inertial data for every link; missing for joint(s) "
+    raises_exactly("model-based control needs inertial data for every link; missing for joint(s) "
                     f"{puma.joint_names[1]}, {puma.joint_names[4]}", ControlModel, bare)
 
 
@@ -105,7 +95,7 @@ def test_model_based_control_names_the_links_without_inertial_data():
     ((1.0, np.nan), "friction_factor must be finite and >= 0, got nan"),
 ])
 def test_scaled_model_refuses_bad_factors_naming_them(factors, message):
-    _raises_exactly(message, scaled_model, puma_model(), *factors)
+    raises_exactly(message, scaled_model, puma_model(), *factors)
 
 
 def test_bandwidth_gains_place_the_poles():
@@ -125,30 +115,26 @@ def test_bandwidth_gains_place_the_poles():
         np.testing.assert_allclose(np.poly([-wj] * 3), [1.0, ct.kv[j], ct.kp[j], ct.ki[j]], atol=1e-9)
 
 
-def _hybrid(**changes):
-    fields = dict(kp=900.0, kv=60.0, k_pf=400.0, k_vf=60.0, environment_stiffness=5000.0)
-    return HybridGains(**{**fields, **changes})
-
-
 @pytest.mark.parametrize("gains, message", [
     (CartesianGains(kp=-1.0, kv=1.0), "CartesianGains.kp must be >= 0 (no NaN)"),
     (CartesianGains(kp=1.0, kv=[1, 1, 1, 1, 1, -1.0]), "CartesianGains.kv must be >= 0 (no NaN)"),
     (ComplianceGains(stiffness=-1.0, damping=1.0), "ComplianceGains.stiffness must be >= 0 (no NaN)"),
     (ComplianceGains(stiffness=1.0, damping=np.nan), "ComplianceGains.damping must be >= 0 (no NaN)"),
     (ComplianceGains(stiffness=1.0, damping=1.0, frame="world"), "ComplianceGains.frame must be 'base' or"),
-    (_hybrid(kp=-1.0), "HybridGains.kp must be >= 0"), (_hybrid(kv=-1.0), "HybridGains.kv must be >= 0"),
-    (_hybrid(k_pf=-1.0), "HybridGains.k_pf must be >= 0"),
-    (_hybrid(k_vf=-1.0), "HybridGains.k_vf must be >= 0"),
-    (_hybrid(k_if=-1.0), "HybridGains.k_if must be >= 0"),
-    (_hybrid(environment_stiffness=0.0), "HybridGains.environment_stiffness must be finite and > 0"),
-    (_hybrid(force_integral_limit=-1.0), "HybridGains.force_integral_limit must be >= 0"),
+    (hybrid_gains(kp=-1.0), "HybridGains.kp must be >= 0"),
+    (hybrid_gains(kv=-1.0), "HybridGains.kv must be >= 0"),
+    (hybrid_gains(k_pf=-1.0), "HybridGains.k_pf must be >= 0"),
+    (hybrid_gains(k_vf=-1.0), "HybridGains.k_vf must be >= 0"),
+    (hybrid_gains(k_if=-1.0), "HybridGains.k_if must be >= 0"),
+    (hybrid_gains(environment_stiffness=0.0), "HybridGains.environment_stiffness must be finite and > 0"),
+    (hybrid_gains(force_integral_limit=-1.0), "HybridGains.force_integral_limit must be >= 0"),
     (CartesianGains(kp=[1.0, 2.0], kv=1.0),
      "CartesianGains.kp must be a number or 6 numbers, got shape (2,)"),
     (CartesianGains(kp=1.0, kv=np.inf),
      "CartesianGains.kv must be finite, got [inf, inf, inf, inf, inf, inf]"),
-    (_hybrid(force_axes=[True] * 5),
+    (hybrid_gains(force_axes=[True] * 5),
      "HybridGains.force_axes must be 6 booleans, got [True, True, True, True, True]"),
-    (_hybrid(force_axes=[0, 0, 1, 0, 0, 0]),
+    (hybrid_gains(force_axes=[0, 0, 1, 0, 0, 0]),
      "HybridGains.force_axes must be 6 booleans, got [0, 0, 1, 0, 0, 0]"),
 ])
 def test_every_gain_field_is_checked_by_name(gains, message):
@@ -158,8 +144,9 @@ def test_every_gain_field_is_checked_by_name(gains, message):
 
 
 def test_hybrid_gains_sized_hold_the_force_axes_as_six_booleans():
-    assert _hybrid(environment_stiffness=0.5).check() == ""      # a soft environment, k_e < 1 N/m
-    gains = _hybrid(force_axes=[False, False, True, False, False, True], force_integral_limit=np.inf).sized(6)
+    assert hybrid_gains(environment_stiffness=0.5).check() == ""      # a soft environment, k_e < 1 N/m
+    axes = [False, False, True, False, False, True]
+    gains = hybrid_gains(force_axes=axes, force_integral_limit=np.inf).sized(6)
     assert isinstance(gains.force_axes, np.ndarray) and gains.force_axes.dtype == bool
     np.testing.assert_array_equal(gains.force_axes, [False, False, True, False, False, True])
     np.testing.assert_array_equal(gains.kp, np.full(6, 900.0))
@@ -204,5 +191,5 @@ def test_joint_reference_of_a_moving_end_is_the_trajectory_at_its_end():
 
 def test_force_helpers_defaults_and_message():
     assert mass_spring_acceleration(2.0, 100.0, 10.0, 0.05) == pytest.approx((10.0 - 5.0) / 2.0)
-    _raises_exactly("law must be one of ('F53', 'F54', 'F55'), got 'F56'", steady_state_force_error,
+    raises_exactly("law must be one of ('F53', 'F54', 'F55'), got 'F56'", steady_state_force_error,
                     "F56", 1.0, 2.0, 3.0, 4.0)

@@ -6,7 +6,7 @@ time-varying disturbance."""
 import re
 
 import numpy as np
-from controller_samples import puma_model
+from controller_samples import DT, Q0, puma_model
 from robot_samples import ROBOTS
 
 from arm_control.controllers import (
@@ -20,9 +20,6 @@ from arm_control.controllers.closed_loop import run_loop
 from arm_control.simulation import DynamicJointSimulator
 from arm_dynamics.actuator import joint_damping
 from arm_kinematics import RobotModel
-
-Q0 = np.array([0.0, -0.5, -1.0, 0.0, 0.4, 0.0])
-DT = 0.001
 
 
 class _Exploding:

@@ -7,7 +7,7 @@ import types
 
 import numpy as np
 import pytest
-from controller_samples import ideal_puma_model, puma_model
+from controller_samples import DT, Q0, hybrid_gains, ideal_puma_model, puma_model, raises_exactly
 from robot_samples import ROBOTS
 
 from arm_control.controllers import (
@@ -19,7 +19,6 @@ from arm_control.controllers import (
     ComputedTorqueController,
     ComputedTorqueGains,
     HybridController,
-    HybridGains,
     JointPDController,
     JointPDGains,
     JointReference,
@@ -27,22 +26,6 @@ from arm_control.controllers import (
     pose_error,
 )
 from arm_kinematics import RobotModel
-
-Q0 = np.array([0.0, -0.5, -1.0, 0.0, 0.4, 0.0])
-DT = 0.001
-
-
-def _raises_exactly(message, call, *args):
-    with pytest.raises(ValueError) as caught:
-        call(*args)
-    assert str(caught.value) == message
-
-
-
-def _hybrid(**changes):
-    fields = dict(kp=900.0, kv=60.0, k_pf=400.0, k_vf=60.0, environment_stiffness=5000.0)
-    return HybridGains(**{**fields, **changes})
-
 
 
 def _states(rng):
@@ -153,7 +136,7 @@ def test_integer_measurements_are_the_same_measurements():
 
 def test_reset_refuses_a_state_without_q():
     pd = JointPDController(puma_model(), JointPDGains(100.0, 10.0))
-    _raises_exactly("reset needs the measured q as 6 finite values, got None", pd.reset, object())
+    raises_exactly("reset needs the measured q as 6 finite values, got None", pd.reset, object())
 
 
 def test_cartesian_reference_fields_are_named_and_the_diagnostics_are_the_laws():
@@ -222,7 +205,7 @@ def test_hybrid_force_error_integral_clamp_and_reference_fields():
     ±force_integral_limit both ways and starts from 0 after a reset; each unusable field named."""
     ideal_puma = ideal_puma_model()
     axes = np.array([False, False, True, False, False, True])
-    gains = _hybrid(force_axes=axes, k_if=50.0, force_integral_limit=0.02)
+    gains = hybrid_gains(force_axes=axes, k_if=50.0, force_integral_limit=0.02)
     controller = HybridController(ideal_puma, gains)
     rng = np.random.default_rng(66)
     state = _states(rng)
@@ -239,7 +222,7 @@ def test_hybrid_force_error_integral_clamp_and_reference_fields():
         assert out.valid, out.reason
         np.testing.assert_allclose(out.force_error, np.where(axes, f_d - f_C, 0.0), atol=1e-9)
         np.testing.assert_allclose(controller.force_integral[axes], sign * 0.02)
-    fresh = HybridController(ideal_puma, _hybrid(force_axes=axes, k_if=50.0, force_integral_limit=1e9))
+    fresh = HybridController(ideal_puma, hybrid_gains(force_axes=axes, k_if=50.0, force_integral_limit=1e9))
     fresh.reset(state)
     assert fresh.compute(state, reference, 0.01).valid
     np.testing.assert_allclose(fresh.force_integral[axes], -0.01 * (1000.0 + f_C[axes]))
@@ -259,7 +242,7 @@ def test_hybrid_passes_actuators_false_on():
     state = _states(np.random.default_rng(67))
     state.wrench_T = np.zeros(6)
     reference = CartesianReference(puma.fk(Q0), R_B_C=R_B_C)
-    hybrid = HybridController(puma, _hybrid(force_axes=[False] * 6), actuators=False)
+    hybrid = HybridController(puma, hybrid_gains(force_axes=[False] * 6), actuators=False)
     cartesian = CartesianController(puma, CartesianGains(kp=900.0, kv=60.0), actuators=False)
     bare = cartesian.compute(state, reference, DT).tau
     np.testing.assert_allclose(hybrid.compute(state, reference, DT).tau, bare, atol=1e-9)
