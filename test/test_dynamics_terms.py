@@ -1,19 +1,23 @@
 """The dynamics entry points no pure test called (found by mutation testing, docs/mutation.md):
 ``state_space_terms`` of each method, Lagrange's tool-wrench torques, Pinocchio's inverse
-dynamics with a tool wrench and its Coriolis matrix — each against a second formulation
-(Newton–Euler, or Christoffel symbols), on the PUMA 560 and the Stanford arm (prismatic joint)."""
+dynamics with a tool wrench and its Coriolis matrix, forward dynamics with a tool wrench or the
+drives, single states against batches, the state names in errors — each against a second
+formulation (Newton–Euler, Christoffel symbols, or inverse dynamics), on the PUMA 560 and the
+Stanford arm (prismatic joint)."""
 import numpy as np
 import pytest
 from robot_samples import ROBOTS
 
 from arm_dynamics import (
     coriolis_torques,
+    forward_dynamics,
     gravity_torques,
     inverse_dynamics,
     lagrange,
     pinocchio_backend,
     state_space_terms,
 )
+from arm_dynamics.actuator import armature_inertias, joint_friction_torques
 from arm_dynamics.lagrange import coriolis_matrix, tool_wrench_torques
 from arm_dynamics.pinocchio_backend import coriolis_matrix_pinocchio
 from arm_kinematics import RobotModel
@@ -116,3 +120,23 @@ def test_one_state_is_the_row_of_a_batch(model):
         for b, s in zip(batch if isinstance(batch, tuple) else (batch,),
                         single if isinstance(single, tuple) else (single,), strict=True):
             np.testing.assert_allclose(s, b[1], rtol=1e-10, atol=1e-10, err_msg=function.__name__)
+
+
+def test_forward_dynamics_with_a_tool_wrench_and_drives_inverts_inverse_dynamics(model):
+    """q̈ of every method, with one tool wrench for all states or one each, batched or not, and
+    with the drives (F50), gives back τ through Newton–Euler's inverse dynamics."""
+    rng = np.random.default_rng(78)
+    Q, QD, TAU = _states(model, 79, 4), _states(model, 80, 4), 5.0 * _states(model, 81, 4)
+    W = rng.uniform(-10.0, 10.0, (4, 6))
+    armature = np.diag(armature_inertias(model))
+    for method in METHODS:
+        for wrench in (W[0], W):
+            QDD = forward_dynamics(model, Q, QD, TAU, method=method, tool_wrench=wrench)
+            back = inverse_dynamics(model, Q, QD, QDD, tool_wrench=np.broadcast_to(wrench, (4, 6)))
+            np.testing.assert_allclose(back, TAU, rtol=1e-8, atol=1e-8, err_msg=method)
+        single = forward_dynamics(model, Q[1], QD[1], TAU[1], method=method, tool_wrench=W[1])
+        np.testing.assert_allclose(single, QDD[1], rtol=1e-9, atol=1e-9, err_msg=method)
+        qdd = forward_dynamics(model, Q[2], QD[2], TAU[2], method=method, actuators=True)
+        back = inverse_dynamics(model, Q[2], QD[2], qdd) + armature @ qdd
+        back += joint_friction_torques(model, QD[2])
+        np.testing.assert_allclose(back, TAU[2], rtol=1e-8, atol=1e-8, err_msg=method)
