@@ -125,7 +125,7 @@ def recheck(work, target, max_children, match="", sample=0, tests=(), statuses=(
     done = json.loads(done_path.read_text()) if done_path.exists() else {}
     # a survivor is mutmut's, or one an earlier recheck of a `not checked` mutant let survive
     todo = [n for n, s in mutmut_statuses(work).items()
-            if (s in statuses or (s == "not checked" and done.get(n) == "survived"))
+            if (s in statuses or (s in ("not checked", "no tests") and done.get(n) == "survived"))
             and done.get(n) != "killed" and (chosen or n not in done) and match in n]
     for t in chosen:
         shutil.copy(ROOT / "test" / f"{t}.py", work / "mutants" / "test" / f"{t}.py")
@@ -177,7 +177,7 @@ def summarise(work, target):
     rechecked_path = work / "recheck.json"
     rechecked = json.loads(rechecked_path.read_text()) if rechecked_path.exists() else {}
     for name, status in mutmut_statuses(work).items():
-        if status in ("survived", "not checked") and name in rechecked:
+        if status in ("survived", "not checked", "no tests") and name in rechecked:
             status = rechecked[name]
         counts[_file_of(name)][status] += 1
         if status == "survived":
@@ -338,7 +338,10 @@ def main(argv=None):
         for t in targets:
             work = work_dir(t, args.file)
             tests = [x for x in args.tests.split(",") if x]
-            statuses = ("not checked",) if args.not_checked else ("survived",)
+            # with chosen tests, the mutants no test of the run reached are rechecked too
+            statuses = ("survived", "no tests") if tests else ("survived",)
+            if args.not_checked:
+                statuses = ("not checked",)
             recheck(work, t, min(args.max_children, 2), args.match, args.sample, tests, statuses)
             print(summarise(work, t), flush=True)
         return 0
