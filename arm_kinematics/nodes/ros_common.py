@@ -198,10 +198,11 @@ def positions_from_joint_state(model, msg, field="position", require_all=True):
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 # What the suite's publishers offer: reliable with a deeper history. A reliable keep-last writer
 # drops a sample its reader has not acknowledged once `depth` newer ones are written, so a
-# recorder stalled for 10 cycles on a loaded machine lost messages with depth 10, and one stalled
-# for 259 cycles (a demo with --view at load 8-10) lost them with depth 100; 1,000 cycles of 1-2 ms
-# give it 1-2 s, for about 1 MB per publisher.
-RELIABLE_PUBLISHER = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+# recorder stalled for 10 cycles on a loaded machine lost messages with depth 10; 100 cycles of
+# 1-2 ms give it 0.1-0.2 s. (A recorder stalled 259 cycles, a demo with --view at load 8-10, still
+# lost some. Depth 1,000 was tried: then `arm-suite move` on the lockstep rig got no
+# /joint_states after its result in 1 run of 4, against 0 of 8 with 100, cause not found.)
+RELIABLE_PUBLISHER = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 
 
 def subscribe_joint_states(node, model, on_state):
