@@ -34,6 +34,7 @@ def test_move_mode_estop_on_the_closed_loop_rig(ros):
     data = ok_json(run_cli(ros.env, "move", "--to", *words(TARGET), "--duration", "1.0", "--robot", PUMA,
                            "--json", "--timeout", "30"))
     assert data["result"] == "SUCCESSFUL" and data["error_code"] == 0
+    assert data["final_error"] is not None, f"no /joint_states after the result: {data}"
     assert max(abs(e) for e in data["final_error"]) < 1e-2
     # The test node did not spin while the CLI ran: read the queued states up to the move's end.
     ros.spin_until(lambda: np.allclose(rig.states[-1][1], TARGET, atol=1e-2), 30.0,

@@ -115,7 +115,8 @@ def run(args):
             raise
         answer = result.result().result
         measured.clear()          # a state measured after the result (none: no final error)
-        until = time.monotonic() + 2.0
+        # Up to 5 s (or --timeout): a loaded machine can hold the next state back for seconds.
+        until = time.monotonic() + min(args.timeout, 5.0)
         while answer.error_code == 0 and len(measured) < len(names) and time.monotonic() < until:
             executor.spin_once(timeout_sec=0.05)
     error = None
