@@ -114,6 +114,9 @@ class Rig:
 def tracking_errors(rig, samples, start):
     """Measured q minus the planned trajectory at every state stamp of the move (the samples
     are at the lockstep period, aligned with the cycles)."""
+    # The result can arrive before this process has read the move's last states (its view of
+    # /joint_states lags the lockstep loop under load): read up to the end of the move first.
+    rig.wait_until(start + samples.duration, "the states of the whole move")
     errors = []
     for t, q, _, _ in rig.between(start, start + samples.duration):
         k = int(round((t - start) / LOCKSTEP))
