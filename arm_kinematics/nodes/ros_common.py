@@ -200,8 +200,8 @@ RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 # drops a sample its reader has not acknowledged once `depth` newer ones are written, so a
 # recorder stalled for 10 cycles on a loaded machine lost messages with depth 10; 100 cycles of
 # 1-2 ms give it 0.1-0.2 s. (A recorder stalled 259 cycles, a demo with --view at load 8-10, still
-# lost some. Depth 1,000 was tried: then `arm-suite move` on the lockstep rig got no
-# /joint_states after its result in 1 run of 4, against 0 of 8 with 100, cause not found.)
+# lost some. Depth 1,000 was tried and withdrawn late in a session for a CLI test failure that
+# then also showed with 100, so it was not the cause; 1,000 is untested beyond that.)
 RELIABLE_PUBLISHER = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 
 
