@@ -215,11 +215,6 @@ def solve_ik(model, T_goal, seed=None, all_solutions=False, solver="auto", timeo
         native = context.native_tips.get(tip) if context is not None else None
         if native is not None:
             out = native.solve(T_goal, seed, all_solutions, position_tolerance, orientation_tolerance)
-            if out[0] == _SOLVED:                   # the usual answer, built here (no call more)
-                _, q, solutions, ep, eo, candidates, outside = out
-                return IKResult(True, SUCCESS, q, solutions, ep, eo, context.closed_form_name,
-                                time.perf_counter() - start, _COUNTS[len(solutions)],
-                                details={"candidates": candidates, "outside_limits": outside})
             if out[0] < _BAD_GOAL:
                 return _native_result(context.closed_form_name, out, start)
     T_goal = check_transform(T_goal, "T_goal")
