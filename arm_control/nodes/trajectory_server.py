@@ -158,9 +158,14 @@ class TrajectoryPlanner(Node):
 
 def flat_samples(samples):
     """The response's ``samples``: rows [t, q, qd, qdd] (N × (1 + 3n), row-major) as one array('d')."""
-    rows = np.column_stack((samples.times, samples.positions, samples.velocities, samples.accelerations))
+    return float64_block(np.column_stack((samples.times, samples.positions, samples.velocities,
+                                          samples.accelerations)))
+
+
+def float64_block(values):
+    """`values` row-major as one array('d'): the type rclpy serialises a float64[] from in one block."""
     block = array.array("d")
-    block.frombytes(np.ascontiguousarray(rows, dtype=float).tobytes())
+    block.frombytes(np.ascontiguousarray(values, dtype=float).tobytes())
     return block
 
 
@@ -184,12 +189,7 @@ def joint_trajectory_points(times, positions, velocities, accelerations):
     nanosec = np.minimum(np.round((times - sec) * 1e9), 999_999_999).astype(np.int64).tolist()
     sec = sec.astype(np.int64).tolist()
     n = positions.shape[1] if positions.ndim == 2 else 0
-    blocks = []
-    for values in (positions, velocities, accelerations):
-        block = array.array("d")
-        block.frombytes(np.ascontiguousarray(values, dtype=float).tobytes())
-        blocks.append(block)
-    P, V, A = blocks
+    P, V, A = (float64_block(values) for values in (positions, velocities, accelerations))
     points = []
     if _FAST_POINTS:
         new_point, new_duration = JointTrajectoryPoint.__new__, Duration.__new__
