@@ -106,3 +106,24 @@ def test_launch_file_starts_what_arm_bringup_starts():
              for t in n.targets if isinstance(t, ast.Name) and t.id in ("NODES", "RECORDER")}
     assert list(table["NODES"]) == installed_nodes()
     assert list(table["NODES"]) + [table["RECORDER"]] == list(START_ORDER)
+
+
+def test_the_bag_check_explains_only_the_gaps_at_a_controller_change():
+    """controller_change_gaps (pure): missing states in the 0.25 s before a stop, and between a
+    stop and the first recorded state of the next controller, are explained; a gap after that
+    first state, or a whole run the recorder never had, is not."""
+    from arm_control.nodes.demo_output import controller_change_gaps
+
+    ms = 1_000_000
+    recorded = {k * 2 * ms for k in range(0, 500)} | {k * 2 * ms for k in range(700, 900)}
+    stop = 1_100 * ms                           # the demo's last stamp when it stopped the controller
+    missing = ({k * 2 * ms for k in range(500, 560)}       # 1.00-1.12 s: a stop's unacknowledged tail
+               | {k * 2 * ms for k in range(560, 700)}     # 1.12-1.40 s: before the next one matched
+               | {950 * 2 * ms})                             # after the next one's first state: lost
+    at_stop, before_match = controller_change_gaps(missing, recorded, [stop])
+    assert at_stop == {m for m in missing if stop - 250 * ms < m <= stop}
+    assert before_match == {m for m in missing if stop < m < 1_400 * ms}
+    assert 950 * 2 * ms not in at_stop | before_match
+    # The recorder never had the next controller: nothing after the stop is explained.
+    at_stop, before_match = controller_change_gaps(missing, set(range(0, 1000 * ms, 2 * ms)), [stop])
+    assert before_match == set()

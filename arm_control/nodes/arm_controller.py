@@ -3,9 +3,12 @@
 Event-driven: every /joint_states message runs one cycle of arm_control.control_loop and sends
 one /joint_commands message (stamped with the state's stamp) in the driver's command interface,
 and one ``~/controller_state``. Time is the stamps' time base: in lockstep the driver's simulated
-time (so runs are deterministic), otherwise the driver's clock. A non-finite, repeated or
-unusable state is answered by holding (no command), logged and reported on ``~/status``; no
-state for ``state_timeout`` aborts the running goal.
+time (so runs are deterministic), otherwise the driver's clock. A non-finite, older or unusable
+state is answered by holding (no command), logged and reported on ``~/status``; a state repeated
+with the stamp just answered (a lockstep driver asking again) gets the same command again; no
+state for ``state_timeout`` aborts the running goal. At start-up no state is answered until the
+readers already on the graph have matched the node's publishers (``match_timeout``): a command
+sent before the driver matched it would be lost.
 
 Interfaces: ``~/follow_joint_trajectory`` and ``~/joint_trajectory`` (nodes/trajectory_action.py),
 ``~/cartesian_target`` (geometry_msgs/PoseStamped in {B}: a straight line there),
@@ -28,6 +31,7 @@ from arm_control.control_loop import CartesianLine, ControlLoop
 from arm_control.controllers import CONTROLLERS, JointReference, scaled_model
 from arm_control.nodes.controller_messages import fill_controller_state
 from arm_control.nodes.controller_parameters import GAIN_TABLE, GainParameters
+from arm_control.nodes.reader_matching import ReadersMatched
 from arm_control.nodes.sim_driver import LATCHED
 from arm_control.nodes.trajectory_action import TrajectoryInterface
 from arm_control.trajectory_execution import Tolerances
@@ -58,6 +62,9 @@ NODE_PARAMETERS = (
               choices=("effort", "velocity", "position"), read_only=True),
     Parameter("model_mass_scale", 1.0, "Scale of every link mass and inertia in the controller's model "
               "(1 = exact; 1.1 = a 10 % error)", "", 0.1, 10.0, read_only=True),
+    Parameter("match_timeout", 2.0, "At start-up, answer no state until the readers on the graph of "
+              "/joint_commands and ~/controller_state (and one of /joint_commands at least) have matched, "
+              "for this long at most; 0 = answer at once", "s", 0.0, 60.0, read_only=True),
     # From here on: read into self.tolerance by name.
     Parameter("path_position_tolerance", 0.0, "Default path tolerance per joint; 0 = none", "rad | m",
               0.0, 1e6),
@@ -86,7 +93,7 @@ class ArmController(Node):
         mode, self.interface = p.mode, p.command_interface
         self.control_model = self.model if p.model_mass_scale == 1.0 else scaled_model(self.model,
                                                                                        p.model_mass_scale)
-        self.tolerance = {row.name: getattr(p, row.name) for row in NODE_PARAMETERS[3:]}
+        self.tolerance = {row.name: getattr(p, row.name) for row in NODE_PARAMETERS[4:]}
         self.gain_parameters = GainParameters(self, self.model, self.on_gains)
         self.add_on_set_parameters_callback(self.gain_parameters.on_set)
         self.loop = ControlLoop(self.model, {mode: self.make_controller(mode)}, mode)
@@ -98,6 +105,10 @@ class ArmController(Node):
         self.command_pub = self.create_publisher(JointState, "/joint_commands", RELIABLE_PUBLISHER)
         self.state_pub = self.create_publisher(ControllerState, "~/controller_state", RELIABLE_PUBLISHER)
         self.status_pub = self.create_publisher(DiagnosticStatus, "~/status", LATCHED)
+        self.readers = ReadersMatched(self, (self.command_pub, self.state_pub), (self.command_pub,),
+                                      p.match_timeout)
+        self.waiting_state = None     # the newest state received while readers.ready() was False
+        self.answered_stamp = None    # the stamp of the last state answered by a command
         self.create_subscription(JointState, "/joint_states", self.on_state, RELIABLE)
         self.wrench_sub = None      # /ft_sensor/wrench, subscribed in the force modes only (it doubles
         self.need_wrench(mode)      # the executor's work per cycle: measured in bench_control)
@@ -106,6 +117,7 @@ class ArmController(Node):
         self.create_service(SetControlMode, "~/set_mode", self.on_set_mode)
         self.trajectories = TrajectoryInterface(self)
         self.create_timer(0.25, self.watchdog)
+        self.create_timer(0.02, self.answer_waiting_state)
         self.command = JointState(name=self.names)
         self.controller_state = ControllerState(mode=mode, joint_names=self.names,
                                                 output_interface=self.interface)
@@ -113,8 +125,23 @@ class ArmController(Node):
         self.get_logger().info(f"{self.model.name}: mode {mode}, {self.interface} commands")
 
     # ---- the loop -----------------------------------------------------------------------
+    def answer_waiting_state(self):
+        if self.waiting_state is not None and self.readers.ready():
+            msg, self.waiting_state = self.waiting_state, None
+            self.on_state(msg)
+
     def on_state(self, msg):
         self.last_state_wall = time.monotonic()
+        if not self.readers.ready():
+            self.waiting_state = msg
+            return self.report(DiagnosticStatus.OK, "waiting for readers to match: "
+                               + "; ".join(self.readers.unmatched()))
+        stamp = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        if self.sent and stamp == self.answered_stamp:
+            # A lockstep driver repeats a state it got no command for: ours was lost (sent before
+            # the driver's reader matched us). The same command again; the driver steps once per
+            # stamp, so a late original is not stepped twice.
+            return self.command_pub.publish(self.command)
         t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
         if list(msg.name) == self.names and len(msg.position) == len(msg.velocity) == len(self.names):
             q, qd = np.array(msg.position), np.array(msg.velocity)
@@ -136,6 +163,7 @@ class ArmController(Node):
         # silent there, so that another commander (the demo, a CLI move) may drive the arm.
         if self.interface == "effort" or self.loop.trajectory is not None or self.loop.cartesian is not None:
             self.send(msg.header.stamp, q, result)
+            self.answered_stamp = stamp
         self.publish_controller_state(msg.header.stamp, q, qd, result)
         if self.status != "running" and not braked:
             self.report(DiagnosticStatus.OK, "running")

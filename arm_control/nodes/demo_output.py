@@ -30,11 +30,26 @@ CONTROLLER_STATE = f"{CONTROLLER}/controller_state"
 UNACKNOWLEDGED_WINDOW_NS = 250_000_000
 
 
+def controller_change_gaps(missing, recorded, stops):
+    """Of the controller states missing from the bag (stamps, ns), those a controller change
+    explains: (at a stop: the last UNACKNOWLEDGED_WINDOW_NS before one of `stops`, the last stamp
+    the demo had when it stopped a controller; before the match: after a stop, older than the
+    first state the bag has of the controller started next, i.e. sent before the recorder had
+    matched that new writer). A gap after the first recorded state is neither: it is lost."""
+    at_stop = {m for m in missing if any(0 <= stop - m < UNACKNOWLEDGED_WINDOW_NS for stop in stops)}
+    before_match = set()
+    for stop in stops:
+        first = min((r for r in recorded if r > stop), default=None)
+        if first is not None:
+            before_match |= {m for m in missing if stop < m < first}
+    return at_stop, before_match - at_stop
+
+
 def bag_step(bag, received, controller_stops=()):
     """The bag, read back: every message the demo received on the counted topics (after the
-    recorder had subscribed) must be in it, by stamp; controller states of the last
-    UNACKNOWLEDGED_WINDOW_NS before a controller stop (`controller_stops`: the last stamp the demo
-    had then) are reported, not failed. (StepResult, the bag's Recording | None)."""
+    recorder had subscribed) must be in it, by stamp; controller states that a controller stop or
+    restart explains (controller_change_gaps) are reported, not failed.
+    (StepResult, the bag's Recording | None)."""
     try:
         with BagReader(bag) as reader:
             counts = {topic: ch.message_count for topic, ch in reader.channels.items()}
@@ -42,15 +57,17 @@ def bag_step(bag, received, controller_stops=()):
     except BagError as e:
         return StepResult("bag (bag_recorder)", False, {}, str(e)), None
     missing = {topic: stamps - recording.stamps[topic] for topic, stamps in received.items()}
-    at_stop = {stamp for stamp in missing.get(CONTROLLER_STATE, ())
-               if any(0 <= stop - stamp < UNACKNOWLEDGED_WINDOW_NS for stop in controller_stops)}
-    if at_stop:
-        missing[CONTROLLER_STATE] = missing[CONTROLLER_STATE] - at_stop
+    at_stop, before_match = controller_change_gaps(missing.get(CONTROLLER_STATE, set()),
+                                                   recording.stamps.get(CONTROLLER_STATE, set()),
+                                                   controller_stops)
+    if CONTROLLER_STATE in missing:
+        missing[CONTROLLER_STATE] -= at_stop | before_match
     lost = {topic: len(stamps) for topic, stamps in missing.items()}
     figures = {"messages recorded": (sum(counts.values()), ""), "topics": (len(counts), ""),
                **{f"recorded {topic}": (counts.get(topic, 0), "") for topic in received},
                "checked": (sum(len(s) for s in received.values()), ""), "lost": (sum(lost.values()), ""),
-               "unacknowledged at a controller stop": (len(at_stop), "")}
+               "unacknowledged at a controller stop": (len(at_stop), ""),
+               "between a controller stop and its successor's first recorded state": (len(before_match), "")}
     detail = ", ".join(f"{topic}: {n} lost" for topic, n in lost.items() if n)
     return judge("bag (bag_recorder)", "bag", figures, detail), recording
 

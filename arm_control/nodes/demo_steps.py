@@ -21,7 +21,8 @@ from arm_kinematics.nodes.conversions import pose_from_transform, transform_from
 
 def judge(title, kind, figures, detail=""):
     """StepResult whose pass/fail is the step's thresholds applied to its figures."""
-    failed = [t.text() for t in THRESHOLDS[kind] if not t.holds(figures[t.name][0])]
+    failed = [f"{t.text()} (was {figures[t.name][0]:.4g})" for t in THRESHOLDS[kind]
+              if not t.holds(figures[t.name][0])]
     if failed:
         detail = "; ".join(filter(None, [detail, "failed: " + ", ".join(failed)]))
     return StepResult(title, not failed, figures, detail, ", ".join(t.text() for t in THRESHOLDS[kind]))

@@ -12,7 +12,8 @@ to their initial positions, brakes engaged; time goes on), ``~/emergency_stop`` 
 Time: ``realtime`` steps the physics in fixed steps of 1/physics_rate against the wall clock,
 the steps due since the last tick run in one batch per /joint_states period (stamps from the
 node clock, so use_sim_time works); ``lockstep`` owns time: it publishes ``/clock`` and advances
-by one ``lockstep_period`` per /joint_commands message, then publishes /joint_states stamped with
+by one ``lockstep_period`` per /joint_commands message (not for a second one carrying the stamp
+of the command just stepped for: a resent duplicate), then publishes /joint_states stamped with
 the simulated time — a controller and the simulation then run in step, deterministically,
 however slow the machine. A bad command is rejected whole with a throttled warning; the joints
 keep their previous command.
@@ -75,6 +76,7 @@ class SimDriver(Node):
         self.create_service(Trigger, "~/emergency_stop", self.on_emergency_stop)
         self.create_service(Trigger, "~/release", self.on_release)
         self.last_command_time = None
+        self.stepped_stamp = None       # lockstep: the stamp of the last command stepped for
         self.status = None
         if self.sim.braked:
             self.set_status(DiagnosticStatus.WARN, "braked: start-up, holding the initial position "
@@ -159,6 +161,9 @@ class SimDriver(Node):
 
     # ---- commands and time ---------------------------------------------------------------
     def on_command(self, msg):
+        stamp = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        if self.time_mode == "lockstep" and stamp != (0, 0) and stamp == self.stepped_stamp:
+            return      # a second answer to a state already stepped (the controller resent it)
         field = self.sim.command_interface
         try:
             values = positions_from_joint_state(self.model, msg, field, require_all=False)
@@ -176,6 +181,7 @@ class SimDriver(Node):
             self.last_command_time = time.monotonic()
             self.set_status(DiagnosticStatus.OK, "running")
         if self.time_mode == "lockstep":
+            self.stepped_stamp = stamp
             self.sim.run(self.lockstep_period, self.dt)
             self.check_overspeed()
             self.publish_state()

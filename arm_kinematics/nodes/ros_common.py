@@ -197,12 +197,12 @@ def positions_from_joint_state(model, msg, field="position", require_all=True):
 # read it), keep-last 10 for a reader: a controller wants the newest states, not a backlog.
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 # What the suite's publishers offer: reliable with a deeper history. A reliable keep-last writer
-# drops a sample its reader has not acknowledged once `depth` newer ones are written, so a
-# recorder stalled for 10 cycles on a loaded machine lost messages with depth 10; 100 cycles of
-# 1-2 ms give it 0.1-0.2 s. (A recorder stalled 259 cycles, a demo with --view at load 8-10, still
-# lost some. Depth 1,000 was tried and withdrawn late in a session for a CLI test failure that
-# then also showed with 100, so it was not the cause; 1,000 is untested beyond that.)
-RELIABLE_PUBLISHER = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+# can resend only what is still in its history: a sample a reader missed (it had not matched the
+# writer yet, or it was not scheduled when the sample came) is lost once `depth` newer ones are
+# written. Depth 10 lost a ~/controller_state sample 1 run in 8 in the demo; 1,000 samples are
+# 1-2 s of a 1-2 ms real-time loop, more in lockstep. (Measured: 10 publishers of
+# ControllerState, depth 100 vs 1,000: the same 72 MB resident, 22-24 µs per publish.)
+RELIABLE_PUBLISHER = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 
 def subscribe_joint_states(node, model, on_state):
