@@ -115,6 +115,31 @@ def test_stop_service_ends_with_a_complete_bag(ros, tmp_path):
     assert_every_message_recorded(tmp_path / "bag", sent)
 
 
+def test_status_counts_what_was_recorded_per_topic_and_is_not_recorded_itself(ros, tmp_path):
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    from arm_kinematics.nodes.ros_common import LATCHED
+    statuses = []
+    ros.node.create_subscription(DiagnosticStatus, "/bag_recorder/status", statuses.append, LATCHED)
+    rec = start_recorder(ros, tmp_path / "bag")
+    sent = run_traffic(ros, tmp_path, duration=0.5, topics=["/joint_states", "/tool_pose"])
+
+    def counts():
+        return {v.key: int(v.value) for v in statuses[-1].values} if statuses else {}
+    ros.spin_until(lambda: all(counts().get(t) == n for t, n in sent.items()), 20.0,
+                   f"~/status to count {sent}")
+    assert statuses[-1].level == DiagnosticStatus.OK and statuses[-1].name == "bag_recorder"
+    recorded = {k: n for k, n in counts().items() if not k.endswith(" writers")}
+    assert f"recording {len(recorded)} topics, {sum(recorded.values())} messages" == statuses[-1].message
+    assert all(counts()[f"{t} writers"] == 1 for t in sent)       # bag_traffic's publishers
+    ros.spin_until(lambda: all(counts()[f"{t} writers"] == 0 for t in sent), 20.0,
+                   "~/status to see bag_traffic's writers gone")
+    assert stop(rec) == 0
+    messages, _ = read_with_rosbags(tmp_path / "bag")
+    assert "/bag_recorder/status" not in messages
+    assert {t: len(messages[t]) for t in sent} == sent
+
+
 def test_record_play_record_same_messages_order_and_timing(ros, tmp_path):
     rec1 = start_recorder(ros, tmp_path / "first")
     run_traffic(ros, tmp_path, duration=2.0, joint_rate=200.0)

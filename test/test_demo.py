@@ -108,22 +108,26 @@ def test_launch_file_starts_what_arm_bringup_starts():
     assert list(table["NODES"]) + [table["RECORDER"]] == list(START_ORDER)
 
 
-def test_the_bag_check_explains_only_the_gaps_at_a_controller_change():
-    """controller_change_gaps (pure): missing states in the 0.25 s before a stop, and between a
-    stop and the first recorded state of the next controller, are explained; a gap after that
-    first state, or a whole run the recorder never had, is not."""
-    from arm_control.nodes.demo_output import controller_change_gaps
+def test_the_bag_check_explains_only_the_gaps_at_a_writer_change():
+    """explained_gaps (pure): missing stamps in the 0.25 s before a stop, and between a writer's
+    start and the first stamp the bag has after it, are explained; a gap after that first stamp,
+    or a writer the recorder never had, is not."""
+    from arm_control.nodes.demo_output import explained_gaps
 
     ms = 1_000_000
-    recorded = {k * 2 * ms for k in range(0, 500)} | {k * 2 * ms for k in range(700, 900)}
+    recorded = {k * 2 * ms for k in (*range(20, 300), *range(301, 500), *range(700, 950), *range(951, 999))}
     stop = 1_100 * ms                           # the demo's last stamp when it stopped the controller
-    missing = ({k * 2 * ms for k in range(500, 560)}       # 1.00-1.12 s: a stop's unacknowledged tail
-               | {k * 2 * ms for k in range(560, 700)}     # 1.12-1.40 s: before the next one matched
-               | {950 * 2 * ms})                             # after the next one's first state: lost
-    at_stop, before_match = controller_change_gaps(missing, recorded, [stop])
+    missing = ({k * 2 * ms for k in range(0, 20)}          # 0-0.04 s: before the recorder matched
+               | {k * 2 * ms for k in range(500, 560)}     # 1.00-1.12 s: a stop's unacknowledged tail
+               | {k * 2 * ms for k in range(560, 700)}     # 1.12-1.40 s: before it matched the next one
+               | {300 * 2 * ms, 950 * 2 * ms})             # after a first recorded stamp: lost
+    at_stop, before_match = explained_gaps(missing, recorded, [stop], (-1, stop))
     assert at_stop == {m for m in missing if stop - 250 * ms < m <= stop}
-    assert before_match == {m for m in missing if stop < m < 1_400 * ms}
-    assert 950 * 2 * ms not in at_stop | before_match
+    assert before_match == {m for m in missing if m < 40 * ms or stop < m < 1_400 * ms}
+    assert missing - at_stop - before_match == {600 * ms, 1_900 * ms}
+    # Without the stops, the restart gap is lost; the start's gap is still explained.
+    at_stop, before_match = explained_gaps(missing, recorded)
+    assert at_stop == set() and before_match == {m for m in missing if m < 40 * ms}
     # The recorder never had the next controller: nothing after the stop is explained.
-    at_stop, before_match = controller_change_gaps(missing, set(range(0, 1000 * ms, 2 * ms)), [stop])
+    at_stop, before_match = explained_gaps(missing, set(range(0, 1000 * ms, 2 * ms)), [stop], (-1, stop))
     assert before_match == set()

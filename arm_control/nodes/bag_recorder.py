@@ -4,13 +4,19 @@ Subscribes every topic (or those of `topics`; minus the `exclude` regex), includ
 appear later, with a QoS compatible with all its publishers (reliable and transient-local ones
 such as /robot_description and /tf_static get what they offer), and stores the serialized bytes
 as received: log time = the DDS receive time, publish time = the source timestamp. ``~/stop``
-(std_srvs/Trigger), SIGINT and SIGTERM end it with a complete, indexed bag. The bag format is
+(std_srvs/Trigger), SIGINT and SIGTERM end it with a complete, indexed bag. ``~/status``
+(diagnostic_msgs/DiagnosticStatus, transient local, not recorded) gives, every STATUS_PERIOD
+while they change, per topic the messages recorded (key: the topic) and the writers the
+recorder's reader has matched (key: "<topic> writers"). What a writer sends before that match is
+lost to the recorder (a volatile reader is not sent the past), so a client can wait for it before
+it starts what is to be recorded. The bag format is
 arm_control.bag (pure); this node only subscribes and hands bytes over.
 """
 import re
 import time
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
@@ -19,11 +25,12 @@ from arm_control.bag.metadata import BagError
 from arm_control.bag.writer import COMPRESSION, BagWriter
 from arm_control.bag.writer_process import BagWriterProcess, set_realtime_priority
 from arm_control.nodes.bag_common import compatible_qos, message_class, offered_qos
-from arm_kinematics.nodes.ros_common import Parameter, declare_parameters, run_node
+from arm_kinematics.nodes.ros_common import LATCHED, Parameter, declare_parameters, run_node
 
 # Never recorded: they describe the graph, not the robot (as rosbag2 excludes /rosout... by
 # default only with --exclude; here they would double every run's size for nothing).
 DEFAULT_EXCLUDE = r"^/(rosout|parameter_events)$"
+STATUS_PERIOD = 0.25        # s
 
 
 PARAMETERS = (
@@ -96,11 +103,16 @@ class BagRecorder(Node):
         if refused:
             self.get_logger().warn(f"realtime_priority {priority} refused ({refused}); normal scheduling")
         self.subscriptions_by_topic = {}
+        self.counts = {}            # topic -> messages recorded
+        self.counts_published = None
         self.refused = set()
         self.stopped = False
         self.started = time.monotonic()
         self.last_progress = (self.started, 0)
         self.create_service(Trigger, "~/stop", self.on_stop)
+        self.status_pub = self.create_publisher(DiagnosticStatus, "~/status", LATCHED)
+        self.refused.add(self.status_pub.topic_name)       # not recorded: it describes the recording
+        self.create_timer(STATUS_PERIOD, self.publish_status)
         self.create_timer(self.discovery_period, self.discover)
         # batches to the writer process and chunks to disk, also when the topics go quiet
         self.create_timer(0.02, self.flush)
@@ -140,6 +152,7 @@ class BagRecorder(Node):
             self.get_logger().error(f"not recording {topic}: {e}")
             return
         holder = []
+        self.counts[topic] = 0
         sub = self.create_subscription(msg_type, topic, self._make_callback(topic, holder),
                                        compatible_qos(offered), raw=True)
         holder.append(sub)
@@ -150,13 +163,14 @@ class BagRecorder(Node):
     def _make_callback(self, topic, holder):
         """The subscription callback; with `drain` it also takes what else is queued, which saves
         the executor's wait-set round trip per message (the cost that bounds rclpy's rate)."""
-        write = self.writer.write
+        write, counts = self.writer.write, self.counts
 
         def on_message(data, info):
             if self.stopped:
                 return
             try:
                 write(topic, data, info["received_timestamp"], info["source_timestamp"])
+                counts[topic] += 1
                 if self.drain:
                     handle, msg_type = holder[0].handle, holder[0].msg_type
                     while True:
@@ -166,6 +180,7 @@ class BagRecorder(Node):
                             return
                         data, info = taken
                         write(topic, data, info["received_timestamp"], info["source_timestamp"])
+                        counts[topic] += 1
             except (BagError, OSError) as e:
                 self.fail(e)
         return on_message
@@ -185,7 +200,23 @@ class BagRecorder(Node):
         self.get_logger().error(f"recording stopped: {error}")
         rclpy.try_shutdown(context=self.context)
 
-    # ---- progress and stopping ----------------------------------------------------------------
+    # ---- status, progress and stopping -------------------------------------------------------
+    def publish_status(self):
+        if self.stopped:
+            return
+        counts = dict(self.counts)
+        writers = {topic: sub.get_publisher_count() for topic, sub in self.subscriptions_by_topic.items()}
+        if (counts, writers) == self.counts_published:
+            return
+        self.counts_published = counts, writers
+        values = []
+        for topic in sorted(counts):
+            values += [KeyValue(key=topic, value=str(counts[topic])),
+                       KeyValue(key=f"{topic} writers", value=str(writers[topic]))]
+        self.status_pub.publish(DiagnosticStatus(
+            level=DiagnosticStatus.OK, name="bag_recorder",
+            message=f"recording {len(counts)} topics, {sum(counts.values())} messages", values=values))
+
     def progress(self):
         now, count = time.monotonic(), self.writer.message_count
         t0, c0 = self.last_progress

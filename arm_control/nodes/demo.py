@@ -49,15 +49,21 @@ class DemoRun:
 def step_mass_error(run):
     """The Ruckig move again, by a controller whose model has every mass +10 %."""
     demo = run.demo
-    run.record.setdefault("controller_stops", []).append(demo.last_stamp(CONTROLLER_STATE))
     run.suite.stop_controller()
+    run.record.setdefault("controller_stops", []).append(demo.last_controller_stamp_after_stop())
     run.record["t_reset"] = demo.now          # the tool path plot ends here (the joints jump back)
     demo.trigger("/sim_driver/reset")        # joints back to the start of the first move
     if demo.view is not None:
         demo.view.break_path()
     count = len(demo.controller_states)
+    recorder = run.suite.recorder
+    demo.spin_until(lambda: recorder.writers(CONTROLLER_STATE) == 0, 60.0,
+                    "bag_recorder to see the controller gone")
     run.suite.start_controller(["-p", "model_mass_scale:=1.1"], "arm_controller (mass error)")
-    demo.spin_until(lambda: len(demo.controller_states) > count + 20, 120.0, "the restarted controller")
+    # Its first states reach the recorder only once the recorder has matched it (they are counted
+    # apart in the bag step); the move waits for that.
+    demo.spin_until(lambda: recorder.writers(CONTROLLER_STATE) > 0
+                    and len(demo.controller_states) > count + 20, 120.0, "the restarted controller, recorded")
     demo.wait_sim(0.3, "mass-error controller: holding")
     return step_ruckig(run, "Ruckig move, model masses +10 %", "mass_error")
 
@@ -111,6 +117,7 @@ def run_steps(run, progress):
         except DemoError as e:
             outcome = StepResult(step.__name__.removeprefix("step_"), False, {}, str(e))
         finish = outcome if callable(outcome) else (lambda data, result=outcome: result)
+        run.demo.catch_up()
         result = finish(run.demo)          # the live verdict; the summary's comes from the bag
         verdict = "pass" if result.passed else "FAIL"
         took = time.monotonic() - started
@@ -173,11 +180,11 @@ def main(argv=None):
     except KeyboardInterrupt:
         interrupted = True
     finally:
-        if demo is not None and run is not None:
-            run.record.setdefault("controller_stops", []).append(demo.last_stamp(CONTROLLER_STATE))
         suite.stop_controller()
         received = {}
         if demo is not None:
+            if run is not None:
+                run.record.setdefault("controller_stops", []).append(demo.last_controller_stamp_after_stop())
             # Lockstep: no controller, no traffic. Give the recorder time to take what is queued.
             demo.pause(1.5)
             received = {topic: set(stamps) for topic, stamps in demo.stamps.items()}

@@ -80,6 +80,26 @@ class DemoClient(Recording):
                 raise DemoError(f"timed out after {timeout:g} s waiting for {what}")
             self.executor.spin_once(timeout_sec=0.02)
 
+    def catch_up(self, timeout=10.0):
+        """Until the wrenches and controller states (one per state, as /joint_states) have
+        reached the newest state, for `timeout` s at most (the live verdict is a preview; the
+        summary's comes from the bag): under load this client's view of each stream lags its
+        /joint_states view by seconds (seen: a move's states not yet received at its result)."""
+        t, deadline = self.last_stamp("/joint_states"), time.monotonic() + timeout
+        topics = ("/ft_sensor/wrench", f"{CONTROLLER}/controller_state")
+        while time.monotonic() < deadline and not all(self.last_stamp(topic) >= t for topic in topics):
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def last_controller_stamp_after_stop(self, quiet=0.5, timeout=30.0):
+        """The stamp (ns) of the last ~/controller_state of a controller just stopped: this
+        client's view lags, so first take what it had sent, until none came for `quiet` s."""
+        deadline, count, since = time.monotonic() + timeout, -1, time.monotonic()
+        while time.monotonic() < deadline and time.monotonic() - since < quiet:
+            if len(self.controller_states) != count:
+                count, since = len(self.controller_states), time.monotonic()
+            self.executor.spin_once(timeout_sec=0.02)
+        return self.last_stamp(f"{CONTROLLER}/controller_state")
+
     def pause(self, seconds):
         """Spin for `seconds` of wall time."""
         end = time.monotonic() + seconds

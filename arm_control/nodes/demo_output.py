@@ -30,45 +30,47 @@ CONTROLLER_STATE = f"{CONTROLLER}/controller_state"
 UNACKNOWLEDGED_WINDOW_NS = 250_000_000
 
 
-def controller_change_gaps(missing, recorded, stops):
-    """Of the controller states missing from the bag (stamps, ns), those a controller change
-    explains: (at a stop: the last UNACKNOWLEDGED_WINDOW_NS before one of `stops`, the last stamp
-    the demo had when it stopped a controller; before the match: after a stop, older than the
-    first state the bag has of the controller started next, i.e. sent before the recorder had
-    matched that new writer). A gap after the first recorded state is neither: it is lost."""
+def explained_gaps(missing, recorded, stops=(), writer_starts=(-1,)):
+    """Of the stamps (ns) of one topic missing from the bag, those DDS explains: (at a stop: in
+    the last UNACKNOWLEDGED_WINDOW_NS before one of `stops`, the last state the demo had of a
+    controller it stopped; before the match: after a writer start (`writer_starts`: the start of the
+    count, -1, and for the controller its stops) and older than the first stamp the bag has after
+    it, i.e. sent before the recorder had matched that writer; every topic is volatile). A gap
+    after the first recorded stamp is neither: it is lost."""
     at_stop = {m for m in missing if any(0 <= stop - m < UNACKNOWLEDGED_WINDOW_NS for stop in stops)}
     before_match = set()
-    for stop in stops:
-        first = min((r for r in recorded if r > stop), default=None)
+    for start in writer_starts:
+        first = min((r for r in recorded if r > start), default=None)
         if first is not None:
-            before_match |= {m for m in missing if stop < m < first}
+            before_match |= {m for m in missing if start < m < first}
     return at_stop, before_match - at_stop
 
 
 def bag_step(bag, received, controller_stops=()):
     """The bag, read back: every message the demo received on the counted topics (after the
-    recorder had subscribed) must be in it, by stamp; controller states that a controller stop or
-    restart explains (controller_change_gaps) are reported, not failed.
-    (StepResult, the bag's Recording | None)."""
+    recorder had subscribed) must be in it, by stamp; those explained_gaps explains are
+    reported, not failed. (StepResult, the bag's Recording | None)."""
     try:
         with BagReader(bag) as reader:
             counts = {topic: ch.message_count for topic, ch in reader.channels.items()}
         recording = Recording.from_bag(bag)
     except BagError as e:
         return StepResult("bag (bag_recorder)", False, {}, str(e)), None
-    missing = {topic: stamps - recording.stamps[topic] for topic, stamps in received.items()}
-    at_stop, before_match = controller_change_gaps(missing.get(CONTROLLER_STATE, set()),
-                                                   recording.stamps.get(CONTROLLER_STATE, set()),
-                                                   controller_stops)
-    if CONTROLLER_STATE in missing:
-        missing[CONTROLLER_STATE] -= at_stop | before_match
-    lost = {topic: len(stamps) for topic, stamps in missing.items()}
+    lost, at_stop, before_match = {}, 0, 0
+    for topic, stamps in received.items():
+        recorded = recording.stamps.get(topic, set())
+        stops = controller_stops if topic == CONTROLLER_STATE else ()
+        explained = explained_gaps(stamps - recorded, recorded, stops, (-1, *stops))
+        at_stop, before_match = at_stop + len(explained[0]), before_match + len(explained[1])
+        lost[topic] = sorted(stamps - recorded - explained[0] - explained[1])
     figures = {"messages recorded": (sum(counts.values()), ""), "topics": (len(counts), ""),
                **{f"recorded {topic}": (counts.get(topic, 0), "") for topic in received},
-               "checked": (sum(len(s) for s in received.values()), ""), "lost": (sum(lost.values()), ""),
-               "unacknowledged at a controller stop": (len(at_stop), ""),
-               "between a controller stop and its successor's first recorded state": (len(before_match), "")}
-    detail = ", ".join(f"{topic}: {n} lost" for topic, n in lost.items() if n)
+               "checked": (sum(len(s) for s in received.values()), ""),
+               "lost": (sum(len(s) for s in lost.values()), ""),
+               "unacknowledged at a controller stop": (at_stop, ""),
+               "sent before the recorder matched the writer": (before_match, "")}
+    detail = ", ".join(f"{topic}: {len(s)} lost ({s[0] * 1e-9:.3f}…{s[-1] * 1e-9:.3f} s)"
+                       for topic, s in lost.items() if s)
     return judge("bag (bag_recorder)", "bag", figures, detail), recording
 
 

@@ -103,10 +103,13 @@ def execute(run, title, response, record_key=None):
 
     def finish(data):
         states = data.controller_states_between(t_sent, t_done)
-        # From the first cycle that follows the goal (its reference moves): the hold before is no
-        # part of the move, and the runs with and without model error line up in the plot.
-        moving = [k for k, s in enumerate(states) if np.any(np.abs(s.reference.velocities) > 1e-12)]
-        states = states[moving[0]:] if moving else states
+        # From the first cycle that follows the goal (its reference starts moving from rest, the
+        # last time in the window: t_sent is this client's view of time, which under load lags
+        # enough to take in the previous move's end): the hold before is no part of the move,
+        # and the runs with and without model error line up in the plot.
+        moving = [bool(np.any(np.abs(s.reference.velocities) > 1e-12)) for s in states]
+        starts = [k for k, m in enumerate(moving) if m and (k == 0 or not moving[k - 1])]
+        states = states[starts[-1]:] if starts else states
         t0 = seconds(states[0].header.stamp) if states else t_sent
         errors = np.array([s.error.positions for s in states])
         rms, worst = tracking_figures(errors)

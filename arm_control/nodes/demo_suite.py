@@ -4,9 +4,29 @@ import os
 import signal
 import subprocess
 
+from diagnostic_msgs.msg import DiagnosticStatus
+
 from arm_control.bringup import find_executable, installed_nodes
+from arm_kinematics.nodes.ros_common import LATCHED
 
 STOP_TIMEOUT = 30.0     # s for an arm_bringup to stop its nodes (it SIGKILLs them after 10 s)
+
+
+class RecorderStatus:
+    """bag_recorder's ~/status as it comes: messages recorded and writers matched per topic."""
+
+    def __init__(self, node):
+        self.values = {}
+        node.create_subscription(DiagnosticStatus, "/bag_recorder/status", self.on_status, LATCHED)
+
+    def on_status(self, msg):
+        self.values = {v.key: int(v.value) for v in msg.values}
+
+    def recorded(self, topic):
+        return self.values.get(topic, 0)
+
+    def writers(self, topic):
+        return self.values.get(f"{topic} writers", 0)
 
 
 class Suite:
@@ -18,6 +38,7 @@ class Suite:
         self.main = self.controller = None
         self.controller_name = ""
         self.codes = {}      # what each arm_bringup exited with
+        self.recorder = None  # RecorderStatus, from wait_until_recording on
 
     def _bringup(self, nodes, log_name, record=None, extra=()):
         exe = find_executable("arm_bringup")
@@ -47,12 +68,12 @@ class Suite:
         return ""
 
     def wait_until_recording(self, demo, topics):
-        """Until bag_recorder subscribes every topic of `topics`; the demo's message counts start
-        then, so what it received can be compared with the bag."""
-        def recording():
-            info = demo.node.get_subscriptions_info_by_topic
-            return all(any(i.node_name == "bag_recorder" for i in info(t)) for t in topics)
-        demo.spin_until(recording, 120.0, f"bag_recorder to subscribe {', '.join(topics)}")
+        """Until bag_recorder's ~/status has a message of every topic of `topics` (it has matched
+        their writers: what a writer sends before that is lost to the recorder); the demo's
+        message counts start then, so what it received can be compared with the bag."""
+        recorder = self.recorder = RecorderStatus(demo.node)
+        demo.spin_until(lambda: all(recorder.recorded(t) > 0 for t in topics), 120.0,
+                        "bag_recorder to record " + ", ".join(t for t in topics if not recorder.recorded(t)))
         demo.pause(0.5)          # what was in flight before the match is delivered first
         for stamps in demo.stamps.values():
             stamps.clear()
