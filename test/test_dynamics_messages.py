@@ -9,7 +9,7 @@ import pytest
 from robot_samples import ROBOTS
 
 from arm_dynamics import dynamics, lagrange, newton_euler, pinocchio_backend
-from arm_dynamics._checks import wrench_array
+from arm_dynamics._checks import joint_array, wrench_array
 from arm_kinematics import RobotModel
 
 STATE_NAMES = ("q", "qd", "qdd", "tau")
@@ -57,8 +57,9 @@ def _name(function):
 def test_a_bad_state_argument_is_named_with_its_expected_shape(model, function, name):
     arguments = _arguments(function, model)
     function(model, **arguments)                                   # the valid call works
+    joints = ", ".join(model.joint_names)
     for bad, message in ((np.zeros(model.n + 1), rf"^{name} must have shape \(6,\)( or \(N, 6\))? "
-                                                 r"\(joints [^)]+\), got shape \(7,\)$"),
+                                                 rf"\(joints {joints}\), got shape \(7,\)$"),
                          (np.full(model.n, np.nan), rf"^{name} has entries that are not finite: \["),
                          ("six", rf"^{name} must be an array of 6 numbers: ")):
         with pytest.raises(ValueError, match=message):
@@ -100,6 +101,15 @@ def test_wrench_array_names_its_own_argument_and_accepts_both_shapes():
 
 
 def test_one_state_only_where_one_state_is_meant(model):
+    joints = ", ".join(model.joint_names)
+    assert joints.count(", ") == 5
+    single_only = rf"^q must have shape \(6,\) \(joints {joints}\), got shape \(2, 6\)$"
+    with pytest.raises(ValueError, match=single_only):
+        joint_array(model, np.zeros((2, 6)), "q", allow_batch=False)
+    either = rf"^qd must have shape \(6,\) or \(N, 6\) \(joints {joints}\), got "
+    with pytest.raises(ValueError, match=either):
+        joint_array(model, np.zeros((2, 5)), "qd")
+    assert joint_array(model, np.zeros((2, 6)), "q").shape == (2, 6)
     with pytest.raises(ValueError, match=r"^q must have shape \(6,\) here, got \(2, 6\)$"):
         lagrange.link_com_jacobians(model, np.zeros((2, model.n)))
 
