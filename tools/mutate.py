@@ -41,7 +41,8 @@ KINEMATICS_TESTS = ["test_rotations", "test_quaternions", "test_model", "test_ja
                     "test_robot_files", "test_robot_description_errors"]
 DYNAMICS_TESTS = ["test_accelerations", "test_actuator", "test_dynamics_pinocchio", "test_inertia",
                   "test_lagrange", "test_newton_euler", "test_dynamics_terms", "test_dynamics_bad_input",
-                  "test_dynamics_messages", "test_dynamics_tracing", "test_dynamics_frames"]
+                  "test_dynamics_messages", "test_dynamics_tracing", "test_dynamics_frames",
+                  "test_dynamics_tolerances"]
 TRAJECTORY_TESTS = ["test_trajectory_cartesian", "test_trajectory_lspb", "test_trajectory_planner",
                     "test_trajectory_polynomial", "test_trajectory_ruckig"]
 # The control laws' pure tests (closed loops on the pure simulator; test_closed_loop_force is a
