@@ -437,3 +437,36 @@ def test_cartesian_path_chains_lines_shares_the_duration_and_names_the_waypoint(
         e.message == "waypoint 1: cartesian_line: the goal pose is not a 4×4 homogeneous transform "
         "with a proper rotation"
     )
+
+
+def test_cartesian_path_without_an_ik_uses_solve_ik_or_says_it_is_missing(monkeypatch):
+    import sys
+
+    import arm_kinematics.ik
+
+    robot = PointRobot()
+    calls = []
+
+    def solve_ik(model, T_goal, seed=None):
+        calls.append(model)
+        return SimpleNamespace(success=True, q=model.ik(T_goal, seed))
+
+    monkeypatch.setattr(arm_kinematics.ik, "solve_ik", solve_ik)
+    s = cartesian_path(robot, np.zeros(6), [pose([0.1, 0.0, 0.0])], None, limits(), sample_period=0.1)
+    assert np.allclose(s.positions[-1], [0.1, 0, 0, 0, 0, 0]) and calls and all(m is robot for m in calls)
+    monkeypatch.setitem(sys.modules, "arm_kinematics.ik", None)  # the import fails
+    e = error_of(cartesian_path, robot, np.zeros(6), [pose([0.1, 0.0, 0.0])], None, limits())
+    assert (e.code, e.details) == ("INVALID_REQUEST", {"field": "ik"}) and isinstance(
+        e.__cause__, ImportError
+    )
+    assert (
+        e.message == "cartesian_line needs an ik(T_goal, seed) callable (arm_kinematics.ik is not available)"
+    )
+
+
+def test_a_given_duration_under_one_second_is_kept():
+    for kind in ("quintic", "lspb"):
+        build, fastest = _time_scaling(kind, 100.0, 100.0, 0.5)
+        assert build(1.0).duration == 0.5 and fastest < 0.5
+        build, _ = _time_scaling(kind, 100.0, 100.0, -1.0)  # not > 0: the fastest
+        assert build(1.0).duration == pytest.approx(fastest)

@@ -43,7 +43,7 @@ DYNAMICS_TESTS = ["test_accelerations", "test_actuator", "test_dynamics_pinocchi
                   "test_lagrange", "test_newton_euler", "test_dynamics_terms", "test_dynamics_bad_input"]
 TRAJECTORY_TESTS = ["test_trajectory_cartesian", "test_trajectory_lspb", "test_trajectory_planner",
                     "test_trajectory_polynomial", "test_trajectory_ruckig", "test_trajectory_contracts",
-                    "test_trajectory_cartesian_contracts"]
+                    "test_trajectory_cartesian_contracts", "test_trajectory_polynomial_contracts"]
 # The control laws' pure tests (closed loops on the pure simulator; test_closed_loop_force is a
 # ROS node test and is left out) and the trajectory execution that drives computed torque.
 CONTROLLER_TESTS = ["test_controllers_joint", "test_controllers_cartesian", "test_controllers_force",
