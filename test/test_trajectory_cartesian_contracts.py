@@ -470,3 +470,18 @@ def test_a_given_duration_under_one_second_is_kept():
         assert build(1.0).duration == 0.5 and fastest < 0.5
         build, _ = _time_scaling(kind, 100.0, 100.0, -1.0)  # not > 0: the fastest
         assert build(1.0).duration == pytest.approx(fastest)
+
+
+def test_defaults_bound_the_condition_number_and_a_tiny_turn_is_a_move():
+    robot = PointRobot()
+    q0 = np.zeros(6)
+    goal = pose([0.1, 0.0, 0.0])
+    J = np.diag([1.0] * 5 + [10000.5])  # just above the default bound 1e4
+    e = error_of(cartesian_line, robot, q0, goal, robot.ik, limits(), jacobian=lambda q: J, sample_period=0.1)
+    assert e.code == "SINGULAR_CONFIGURATION"
+    turn = pose([0.0, 0.0, 0.0], rotation_z(1e-6))
+    s = cartesian_line(robot, q0, turn, robot.ik, limits(), sample_period=0.1)
+    assert len(s) > 1 and s.positions[-1, 5] == pytest.approx(1e-6)
+    # a given duration under one second that is too short is refused too
+    e = error_of(cartesian_line, robot, q0, pose([0.3, 0.0, 0.4]), robot.ik, limits(), duration=0.5)
+    assert e.code == "INVALID_REQUEST" and e.details["field"] == "duration"
