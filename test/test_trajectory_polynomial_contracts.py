@@ -77,6 +77,8 @@ def test_roots_in_interval_are_real_inside_and_padded():
     # a tiny leading coefficient (below 1e-12 of the largest) does not count
     tiny = _roots_in_interval(np.array([[-1.0, 2.0, 1e-14]]), np.array([10.0]))
     assert tiny[0][~np.isnan(tiny[0])] == pytest.approx([0.5])
+    small = _roots_in_interval(np.array([[-1e-10, 2e-10]]), np.array([1.0]))  # significance is relative
+    assert small[0][~np.isnan(small[0])] == pytest.approx([0.5])
     big = _roots_in_interval(np.array([[-1e3, 2e3, 1e-8]]), np.array([10.0]))
     assert big[0][~np.isnan(big[0])] == pytest.approx([0.5])
 
