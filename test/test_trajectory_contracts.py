@@ -102,6 +102,9 @@ def test_sample_times_ends_exactly_at_the_duration():
     t = sample_times(1.0 + 1e-7, 0.1)
     assert t.size == 12 and t[-2] == pytest.approx(1.0, abs=1e-12)
     assert sample_times(3, 1).dtype == float and sample_times(2.5, 0.5).size == 6
+    # the end margin is 1e-9·period (not 1e-9/period): a sample 5e-10 s before the end is kept
+    t = sample_times(1.0 + 5e-9, 0.1)
+    assert t.size == 12 and t[-1] == 1.0 + 5e-9
 
 
 @pytest.mark.parametrize("period", [0.0, -0.1, np.nan, np.inf])
@@ -119,13 +122,13 @@ def test_sample_times_rejects_a_bad_duration(duration):
 
 
 def test_sample_trajectory_fills_the_record():
-    s = sample_trajectory(Ramp([1.0, 2.0], [0.5, -1.0], 0.25), 0.1, "ramp", ["a", "b"], [0, 0.25])
+    s = sample_trajectory(Ramp([1.0, 2.0], [0.5, -1.0], 0.25), 0.1, "ramp", ["a", "b"], [0, 1])
     assert np.array_equal(s.times, [0.0, 0.1, 0.2, 0.25])
     assert np.allclose(s.positions[:, 1], 2.0 - s.times) and np.allclose(s.velocities, [0.5, -1.0])
     assert np.allclose(s.accelerations, [1.0, -2.0])
     assert (s.method, s.duration, s.joint_names) == ("ramp", 0.25, ("a", "b"))
     assert isinstance(s.duration, float) and isinstance(s.joint_names, tuple)
-    assert s.waypoint_times.dtype == float and np.array_equal(s.waypoint_times, [0.0, 0.25])
+    assert s.waypoint_times.dtype == float and np.array_equal(s.waypoint_times, [0.0, 1.0])
     plain = sample_trajectory(Ramp([0.0], [1.0], 1), 0.5, "ramp")
     assert (
         plain.joint_names == () and plain.waypoint_times.shape == (0,) and isinstance(plain.duration, float)
