@@ -305,6 +305,8 @@ def test_check_limits_tolerance_is_relative_plus_absolute():
     assert broken(-2.0 * (1 + 0.9e-7), 2.0) == [] and broken(-2.0 * (1 + 1.1e-7), 2.0) == ["velocity"]
     assert broken(2.0 + 0.9e-3, 2.0, rtol=0.0, atol=1e-3) == []
     assert broken(2.0 + 1.1e-3, 2.0, rtol=0.0, atol=1e-3) == ["velocity"]
+    assert broken(-2.0 - 0.9e-3, 2.0, rtol=0.0, atol=1e-3) == []  # atol widens the lower side too
+    assert broken(-2.0 - 1.1e-3, 2.0, rtol=0.0, atol=1e-3) == ["velocity"]
     assert broken(1.0 + 0.5e-12, 1.0, rtol=0.0) == [] and broken(1.0 + 2e-12, 1.0, rtol=0.0) == ["velocity"]
     assert broken(np.nan, 2.0) == ["velocity"]  # NaN is never within a limit
     # the position bounds are tolerant on both sides, relative to each bound
@@ -331,6 +333,9 @@ def test_check_limits_estimates_jerk_by_differences_and_skips_a_final_sliver():
     # a sliver of 1e-3 of the longest step or more is still checked
     s3 = _samples([0.0, 0.1, 0.1 + 2e-4], np.zeros((3, 1)), accelerations=[[0.0], [0.0], [1.0]])
     assert [x.kind for x in check_limits(s3, -1, 1, 1, 10, jmax=100.0)] == ["jerk"]
+    # two samples: one jerk estimate, checked
+    two = _samples([0.0, 0.5], np.zeros((2, 1)), accelerations=[[0.0], [1.0]])
+    assert [(x.kind, x.time) for x in check_limits(two, -1, 1, 1, 10, jmax=1.0)] == [("jerk", 0.5)]
     # one sample: no jerk, but its position is checked
     one = _samples([0.0], [[2.0]])
     assert [x.kind for x in check_limits(one, -1, 1, 1, 1, jmax=1.0)] == ["position"]
