@@ -178,6 +178,8 @@ def test_a_line_of_zero_length_is_one_sample_at_rest():
     assert (s.method, s.duration, s.joint_names) == ("cartesian_line", 0.0, limits().names)
     assert np.array_equal(s.waypoint_times, [0.0, 0.0])
     assert s.positions is not q and s.velocities is not s.accelerations
+    ints = cartesian_line(robot, [0, 0, 0, 0, 0, 0], robot.fk(np.zeros(6)), robot.ik, limits())
+    assert ints.positions.dtype == float  # integer joint values come back as float
     # a tiny move is still a move
     q1 = q + [1e-6, 0, 0, 0, 0, 0]
     assert len(cartesian_line(robot, q, robot.fk(q1), robot.ik, limits(), sample_period=0.05)) > 1
