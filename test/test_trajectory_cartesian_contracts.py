@@ -367,6 +367,9 @@ def test_joint_limits_stretch_the_line_or_fail_by_name():
     assert e.code == "JOINT_LIMIT_VIOLATED" and e.details["joint"] == "q0"
     assert e.message.startswith("cartesian_line: velocity of q0 is ")
     assert set(e.details) == {"joint", "time", "value", "limit"}
+    # the worst sample: the quintic's peak speed 1.875·0.3/0.5 m/s at t = T/2
+    assert e.details["time"] == pytest.approx(0.25) and e.details["value"] == pytest.approx(1.125)
+    assert e.details["limit"] == 0.2
     e = error_of(cartesian_line, robot, q0, goal, robot.ik, limits(upper=0.2))
     assert e.code == "JOINT_LIMIT_VIOLATED" and e.details["limit"] == 0.2 and e.details["value"] > 0.2
     assert e.message.startswith("cartesian_line: position of q0 is ")
