@@ -272,6 +272,9 @@ def test_ik_failures_name_the_sample_and_keep_the_cause():
     s = cartesian_line(robot, q0, goal, recording, limits(), sample_period=0.1)
     assert np.allclose(s.positions[:, 1:], 0.0) and np.all(np.diff(s.positions[:, 0]) >= 0)
     assert np.array_equal(seeds[0], np.full(6, 99.0)) and len(seeds) == len(s) - 1
+    # an IK answer as a 1×n row is accepted
+    row = cartesian_line(robot, q0, goal, lambda T, seed: robot.ik(T, seed)[None], limits())
+    assert row.positions[-1] == pytest.approx([0.3, 0, 0, 0, 0, 0])
     # an IK answer as a list of floats is accepted
     assert len(cartesian_line(robot, q0, goal, lambda T, seed: list(robot.ik(T, seed)), limits())) > 2
 
@@ -294,6 +297,18 @@ def test_branch_jump_names_the_joint_and_the_step():
         robot,
         q0,
         pose([0.0, 0.3, 0.0]),
+        robot.ik,
+        limits(),
+        sample_period=0.1,
+        max_joint_step=[1.0, 0.01, 1.0, 1.0, 1.0, 1.0],
+    )
+    assert e.message.startswith("cartesian_line: q1 jumps ")
+    # the joint named is the one furthest beyond its own step (x jumps more, y more over its step)
+    e = error_of(
+        cartesian_line,
+        robot,
+        q0,
+        pose([0.3, 0.2, 0.0]),
         robot.ik,
         limits(),
         sample_period=0.1,
