@@ -228,6 +228,8 @@ def test_a_start_pose_other_than_fk_and_a_short_line():
     assert np.array_equal(s.accelerations, np.zeros((2, 6)))
     s = cartesian_line(robot, q0, pose([0.0, 0.0, 0.01]), robot.ik, limits(), sample_period=0.15)
     assert len(s) == 3 and np.allclose(s.velocities[[0, 2]], 0.0, atol=1e-12)
+    assert np.allclose(s.accelerations, np.gradient(s.velocities, s.times, axis=0, edge_order=2))
+    assert np.max(np.abs(s.accelerations)) > 0.0  # three samples are enough for accelerations
 
 
 def test_redundant_arm_velocities_are_differences_of_positions():
