@@ -448,6 +448,9 @@ def test_cartesian_path_chains_lines_shares_the_duration_and_names_the_waypoint(
         robot, q0, poses[:1], robot.ik, limits(), c, time_scaling="lspb", sample_period=0.02
     )
     assert lspb.duration == pytest.approx(_time_scaling("lspb", 0.5, 1.0, 0.0)[1])
+    assert (
+        np.diff(cartesian_path(robot, q0, poses[:1], robot.ik, limits()).times)[0] == 0.01
+    )  # the default period
     # options reach each line
     e = error_of(cartesian_path, robot, q0, poses, robot.ik, limits(), max_joint_step=1e-4)
     assert e.details["waypoint_index"] == 0 and e.message.startswith("waypoint 0: cartesian_line: q0 jumps")
