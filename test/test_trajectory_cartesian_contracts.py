@@ -293,30 +293,20 @@ def test_branch_jump_names_the_joint_and_the_step():
         f"(> 0.005) between samples {i - 1} and {i}: the IK left the solution branch at sample {i} "
         in e.message
     )
-    # a per-joint step: only the joint that moves is named
-    e = error_of(
-        cartesian_line,
-        robot,
-        q0,
-        pose([0.0, 0.3, 0.0]),
-        robot.ik,
-        limits(),
-        sample_period=0.1,
-        max_joint_step=[1.0, 0.01, 1.0, 1.0, 1.0, 1.0],
-    )
-    assert e.message.startswith("cartesian_line: q1 jumps ")
-    # the joint named is the one furthest beyond its own step (x jumps more, y more over its step)
-    e = error_of(
-        cartesian_line,
-        robot,
-        q0,
-        pose([0.3, 0.2, 0.0]),
-        robot.ik,
-        limits(),
-        sample_period=0.1,
-        max_joint_step=[1.0, 0.01, 1.0, 1.0, 1.0, 1.0],
-    )
-    assert e.message.startswith("cartesian_line: q1 jumps ")
+    # a per-joint step: the joint named is the one furthest beyond its own step (only y moves;
+    # then x jumps more than y, but y more over its step)
+    for goal_xy in ([0.0, 0.3], [0.3, 0.2]):
+        e = error_of(
+            cartesian_line,
+            robot,
+            q0,
+            pose([*goal_xy, 0.0]),
+            robot.ik,
+            limits(),
+            sample_period=0.1,
+            max_joint_step=[1.0, 0.01, 1.0, 1.0, 1.0, 1.0],
+        )
+        assert e.message.startswith("cartesian_line: q1 jumps "), goal_xy
 
     # the default step is max(0.25, 2·v_max·period): 0.25 rad here, a larger v_max allows more
     def jumping(T, seed):
