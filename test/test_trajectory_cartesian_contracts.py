@@ -110,7 +110,9 @@ def test_straight_line_rejects_a_pose_that_is_not_a_transform(which):
     mirror = pose([0, 0, 0], np.diag([1.0, 1.0, -1.0]))
     sheared = pose([0, 0, 0], np.array([[1.0, 0.1, 0], [0, 1, 0], [0, 0, 1]]))
     nan = pose([np.nan, 0, 0])
-    for bad in (np.eye(3), mirror, sheared, nan, np.eye(4)[:3]):
+    # off by 1e-8: accepted before (atol 1e-6), then a plain ValueError from axis_angle_from_matrix
+    loose = pose([0, 0, 0], np.eye(3) + 1e-8)
+    for bad in (np.eye(3), mirror, sheared, nan, np.eye(4)[:3], loose):
         args = (bad, np.eye(4)) if which == "start pose" else (np.eye(4), bad)
         e = error_of(StraightLine, *args)
         assert e.code == "INVALID_REQUEST" and e.details == {"field": which}

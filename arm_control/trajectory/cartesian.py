@@ -18,7 +18,7 @@ from arm_control.trajectory.polynomial import quintic_trajectory, rest_to_rest_m
 from arm_control.trajectory.records import JointTrajectorySamples, TrajectoryError
 from arm_control.trajectory.sampling import concatenate_samples, sample_times
 from arm_kinematics.quaternions import quaternion_wxyz_from_matrix
-from arm_kinematics.rotations import axis_angle_from_matrix, matrix_from_axis_angle
+from arm_kinematics.rotations import axis_angle_from_matrix, check_rotation_matrix, matrix_from_axis_angle
 
 #: peak |ṡ|·T and |s̈|·T² of the rest-to-rest quintic 10s³ − 15s⁴ + 6s⁵ (at T/2 and T(1/2 ± √3/6))
 _QUINTIC_PEAK_VELOCITY = 1.875
@@ -59,9 +59,14 @@ class StraightLine:
     def __init__(self, T_0, T_1):
         self.T_0, self.T_1 = np.asarray(T_0, dtype=float), np.asarray(T_1, dtype=float)
         for name, T in (("start pose", self.T_0), ("goal pose", self.T_1)):
-            R = T[:3, :3] if T.shape == (4, 4) else None
-            if R is None or not np.all(np.isfinite(T)) or not np.allclose(R.T @ R, np.eye(3), atol=1e-6) \
-                    or np.linalg.det(R) < 0.0:
+            # the rotation code below (axis_angle_from_matrix) has its own, tighter tolerance: check
+            # with it, so a pose that passes here cannot fail there with a plain ValueError
+            try:
+                valid = T.shape == (4, 4) and bool(np.all(np.isfinite(T))) \
+                    and check_rotation_matrix(T[:3, :3]) is not None
+            except ValueError:
+                valid = False
+            if not valid:
                 raise TrajectoryError("INVALID_REQUEST", f"cartesian_line: the {name} is not a 4×4 "
                                       f"homogeneous transform with a proper rotation", field=name)
         self.displacement = self.T_1[:3, 3] - self.T_0[:3, 3]
