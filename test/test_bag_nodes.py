@@ -131,7 +131,9 @@ def test_status_counts_what_was_recorded_per_topic_and_is_not_recorded_itself(ro
     assert statuses[-1].level == DiagnosticStatus.OK and statuses[-1].name == "bag_recorder"
     recorded = {k: n for k, n in counts().items() if not k.endswith(" writers")}
     assert f"recording {len(recorded)} topics, {sum(recorded.values())} messages" == statuses[-1].message
-    assert all(counts()[f"{t} writers"] == 1 for t in sent)       # bag_traffic's publishers
+    # bag_traffic's publishers, matched while it ran (it may be gone by the last count)
+    seen = [{v.key: int(v.value) for v in st.values} for st in statuses]
+    assert all(any(c.get(f"{t} writers") == 1 for c in seen) for t in sent), seen
     ros.spin_until(lambda: all(counts()[f"{t} writers"] == 0 for t in sent), 20.0,
                    "~/status to see bag_traffic's writers gone")
     assert stop(rec) == 0
