@@ -46,7 +46,9 @@ class JointLimits:
     def validate(self):
         """Raise ValueError naming the joint and limit that is not usable."""
         for i, name in enumerate(self.names):
-            if not (self.lower[i] <= self.upper[i]) or np.isnan(self.lower[i] + self.upper[i]):
+            with np.errstate(invalid="ignore"):        # −∞ + ∞ is NaN, and refused, silently
+                span_undefined = np.isnan(self.lower[i] + self.upper[i])
+            if not (self.lower[i] <= self.upper[i]) or span_undefined:
                 raise ValueError(f"limits of {name}: lower {self.lower[i]} must be <= upper {self.upper[i]}")
             for kind in ("velocity", "acceleration", "jerk"):
                 value = getattr(self, kind)[i]
