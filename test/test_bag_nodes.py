@@ -131,11 +131,15 @@ def test_status_counts_what_was_recorded_per_topic_and_is_not_recorded_itself(ro
     assert statuses[-1].level == DiagnosticStatus.OK and statuses[-1].name == "bag_recorder"
     recorded = {k: n for k, n in counts().items() if not k.endswith(" writers")}
     assert f"recording {len(recorded)} topics, {sum(recorded.values())} messages" == statuses[-1].message
-    # bag_traffic's publishers, matched while it ran (it may be gone by the last count)
-    seen = [{v.key: int(v.value) for v in st.values} for st in statuses]
-    assert all(any(c.get(f"{t} writers") == 1 for c in seen) for t in sent), seen
     ros.spin_until(lambda: all(counts()[f"{t} writers"] == 0 for t in sent), 20.0,
                    "~/status to see bag_traffic's writers gone")
+    # A writer of the test's own: matched while it lives, then gone.
+    probe = ros.node.create_publisher(JointState, "/status_probe", 10)
+    ros.spin_until(lambda: counts().get("/status_probe writers") == 1, 20.0, "~/status to match the probe")
+    probe.publish(JointState(name=["a"], position=[1.0]))
+    ros.spin_until(lambda: counts().get("/status_probe") == 1, 20.0, "~/status to count the probe's message")
+    ros.node.destroy_publisher(probe)
+    ros.spin_until(lambda: counts().get("/status_probe writers") == 0, 20.0, "~/status to see the probe gone")
     assert stop(rec) == 0
     messages, _ = read_with_rosbags(tmp_path / "bag")
     assert "/bag_recorder/status" not in messages
