@@ -283,6 +283,11 @@ def run_node(node_class, args=None, parameters=None):
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except RuntimeError:   # rclpy's RCLError; a SIGINT racing the executor's wait set raises one
+        # rclpy shuts the context down from its signal thread: a take racing it can raise before
+        # ok() turns False (seen once in CI: "Unable to convert call argument '0'"), so wait.
+        deadline = time.monotonic() + 1.0
+        while rclpy.ok() and time.monotonic() < deadline:
+            time.sleep(0.01)
         if rclpy.ok():
             raise
     except ValueError as e:  # RobotDescriptionError, JointStateError, bad parameters
