@@ -185,6 +185,10 @@ class BagWriter:
     def message_count(self):
         return sum(t.message_count for t in self.topics.values())
 
+    def topic_message_counts(self):
+        """{topic: messages written}, every topic added."""
+        return {name: t.message_count for name, t in self.topics.items()}
+
     def bytes_written(self):
         done = sum(os.path.getsize(os.path.join(self.directory, f.path)) for f in self.files)
         return done + (self.file.stream.tell() if self.file else 0)

@@ -91,7 +91,7 @@ class BagWriterProcess:
             raise BagError(detail)
         self.directory = detail
         self.pending = []
-        self.message_count = 0
+        self.counts = {}          # topic -> messages written (BagWriter keeps them in its topics)
         self.payload_bytes = 0
         self.files = []
         self.closed = False
@@ -119,13 +119,22 @@ class BagWriterProcess:
             raise type(e)(f"topic {name}: {e}") from None
         self.send_pending()
         self._send(("topic", name, type_name, list(offered_qos_profiles), type_description_hash))
+        self.counts.setdefault(name, 0)
 
     def write(self, topic, data, log_time_ns, publish_time_ns=None):
         self.pending.append((topic, data, log_time_ns, publish_time_ns))
-        self.message_count += 1
+        self.counts[topic] += 1
         self.payload_bytes += len(data)
         if len(self.pending) >= BATCH:
             self.send_pending()
+
+    @property
+    def message_count(self):
+        return sum(self.counts.values())
+
+    def topic_message_counts(self):
+        """{topic: messages written}, every topic added (as BagWriter's)."""
+        return dict(self.counts)
 
     def send_pending(self):
         if self.pending and not self.closed:

@@ -103,8 +103,7 @@ class BagRecorder(Node):
         if refused:
             self.get_logger().warn(f"realtime_priority {priority} refused ({refused}); normal scheduling")
         self.subscriptions_by_topic = {}
-        self.counts = {}            # topic -> messages recorded
-        self.counts_published = None
+        self.status_published = None
         self.refused = set()
         self.stopped = False
         self.started = time.monotonic()
@@ -152,7 +151,6 @@ class BagRecorder(Node):
             self.get_logger().error(f"not recording {topic}: {e}")
             return
         holder = []
-        self.counts[topic] = 0
         sub = self.create_subscription(msg_type, topic, self._make_callback(topic, holder),
                                        compatible_qos(offered), raw=True)
         holder.append(sub)
@@ -163,14 +161,13 @@ class BagRecorder(Node):
     def _make_callback(self, topic, holder):
         """The subscription callback; with `drain` it also takes what else is queued, which saves
         the executor's wait-set round trip per message (the cost that bounds rclpy's rate)."""
-        write, counts = self.writer.write, self.counts
+        write = self.writer.write
 
         def on_message(data, info):
             if self.stopped:
                 return
             try:
                 write(topic, data, info["received_timestamp"], info["source_timestamp"])
-                counts[topic] += 1
                 if self.drain:
                     handle, msg_type = holder[0].handle, holder[0].msg_type
                     while True:
@@ -180,7 +177,6 @@ class BagRecorder(Node):
                             return
                         data, info = taken
                         write(topic, data, info["received_timestamp"], info["source_timestamp"])
-                        counts[topic] += 1
             except (BagError, OSError) as e:
                 self.fail(e)
         return on_message
@@ -204,15 +200,15 @@ class BagRecorder(Node):
     def publish_status(self):
         if self.stopped:
             return
-        counts = dict(self.counts)
+        counts = self.writer.topic_message_counts()
         writers = {topic: sub.get_publisher_count() for topic, sub in self.subscriptions_by_topic.items()}
-        if (counts, writers) == self.counts_published:
+        if (counts, writers) == self.status_published:
             return
-        self.counts_published = counts, writers
+        self.status_published = counts, writers
         values = []
         for topic in sorted(counts):
             values += [KeyValue(key=topic, value=str(counts[topic])),
-                       KeyValue(key=f"{topic} writers", value=str(writers[topic]))]
+                       KeyValue(key=f"{topic} writers", value=str(writers.get(topic, 0)))]
         self.status_pub.publish(DiagnosticStatus(
             level=DiagnosticStatus.OK, name="bag_recorder",
             message=f"recording {len(counts)} topics, {sum(counts.values())} messages", values=values))
