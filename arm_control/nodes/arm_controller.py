@@ -135,7 +135,7 @@ class ArmController(Node):
         if not self.readers.ready():
             self.waiting_state = msg
             return self.report(DiagnosticStatus.OK, "waiting for readers to match: "
-                               + "; ".join(self.readers.unmatched()))
+                               + "; ".join(self.readers.waiting))
         stamp = (msg.header.stamp.sec, msg.header.stamp.nanosec)
         if self.sent and stamp == self.answered_stamp:
             # A lockstep driver repeats a state it got no command for: ours was lost (sent before

@@ -60,9 +60,10 @@ def bag_step(bag, received, controller_stops=()):
     for topic, stamps in received.items():
         recorded = recording.stamps.get(topic, set())
         stops = controller_stops if topic == CONTROLLER_STATE else ()
-        explained = explained_gaps(stamps - recorded, recorded, stops, (-1, *stops))
+        missing = stamps - recorded
+        explained = explained_gaps(missing, recorded, stops, (-1, *stops))
         at_stop, before_match = at_stop + len(explained[0]), before_match + len(explained[1])
-        lost[topic] = sorted(stamps - recorded - explained[0] - explained[1])
+        lost[topic] = sorted(missing - explained[0] - explained[1])
     figures = {"messages recorded": (sum(counts.values()), ""), "topics": (len(counts), ""),
                **{f"recorded {topic}": (counts.get(topic, 0), "") for topic in received},
                "checked": (sum(len(s) for s in received.values()), ""),

@@ -19,6 +19,7 @@ class ReadersMatched:
         self.node, self.publishers, self.required = node, tuple(publishers), set(required)
         self.deadline = time.monotonic() + timeout
         self.done = timeout <= 0.0
+        self.waiting = []          # unmatched() as the last ready() found it
 
     def unmatched(self):
         """'topic: matched m of n readers' for each publisher still waiting."""
@@ -33,11 +34,11 @@ class ReadersMatched:
     def ready(self):
         if self.done:
             return True
-        waiting = self.unmatched()
-        if not waiting:
+        self.waiting = self.unmatched()
+        if not self.waiting:
             self.done = True
         elif time.monotonic() > self.deadline:
             self.done = True
             self.node.get_logger().warn("starting with unmatched readers (what they miss is lost to "
-                                        "them): " + "; ".join(waiting))
+                                        "them): " + "; ".join(self.waiting))
         return self.done

@@ -25,7 +25,6 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState as JointStateMsg
@@ -35,6 +34,7 @@ from arm_control.nodes.sim_driver_parameters import PARAMETERS, checked_disturba
 from arm_control.simulation import CommandError, DynamicJointSimulator, KinematicJointSimulator
 from arm_kinematics.nodes.conversions import wrench_from_vector
 from arm_kinematics.nodes.ros_common import (
+    LATCHED,
     RELIABLE,
     RELIABLE_PUBLISHER,
     JointStateError,
@@ -45,8 +45,6 @@ from arm_kinematics.nodes.ros_common import (
 MAX_CATCH_UP = 0.25        # s of simulated time one tick may catch up; beyond it time is skipped
 LOCKSTEP_REPEAT = 0.5      # s without commands after which lockstep re-publishes its state
 OVERSPEED = 1.5            # × the velocity limit: the drive brakes (effort interface)
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class SimDriver(Node):
