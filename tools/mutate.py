@@ -38,14 +38,16 @@ MUTMUT = ROOT / ".venv-mutate" / "bin" / "mutmut"
 # the package (docs/formulas.md).
 KINEMATICS_TESTS = ["test_rotations", "test_quaternions", "test_model", "test_jacobian", "test_statics",
                     "test_ik_analytic", "test_ik_numeric", "test_fk_pinocchio", "test_urdf",
-                    "test_robot_files", "test_robot_description_errors"]
+                    "test_robot_files", "test_robot_description_errors", "test_ik_native",
+                    "test_ik_parallel", "test_native_chain", "test_native_kernels", "test_to_urdf"]
 DYNAMICS_TESTS = ["test_accelerations", "test_actuator", "test_dynamics_pinocchio", "test_inertia",
                   "test_lagrange", "test_newton_euler", "test_dynamics_terms", "test_dynamics_bad_input",
                   "test_dynamics_messages", "test_dynamics_tracing", "test_dynamics_frames",
                   "test_dynamics_tolerances"]
 TRAJECTORY_TESTS = ["test_trajectory_cartesian", "test_trajectory_lspb", "test_trajectory_planner",
                     "test_trajectory_polynomial", "test_trajectory_ruckig", "test_trajectory_contracts",
-                    "test_trajectory_cartesian_contracts", "test_trajectory_polynomial_contracts"]
+                    "test_trajectory_cartesian_contracts", "test_trajectory_cartesian_failures",
+                    "test_trajectory_polynomial_contracts"]
 # The control laws' pure tests (closed loops on the pure simulator; test_closed_loop_force is a
 # ROS node test and is left out) and the trajectory execution that drives computed torque.
 CONTROLLER_TESTS = ["test_controllers_joint", "test_controllers_cartesian", "test_controllers_force",
