@@ -97,7 +97,8 @@ def test_point_fixed_in_the_moving_frame(motion):
     got = point_acceleration_fixed_in_frame(borg.second(t), R(t), B_Q, R.omega(t), derivative(R.omega, t))
     assert_close(got, derivative(velocity, t))
     np.testing.assert_allclose(got, point_acceleration(borg.second(t), R(t), B_Q, np.zeros(3), np.zeros(3),
-                                                       R.omega(t), derivative(R.omega, t)), atol=1e-14)
+                                                       R.omega(t), derivative(R.omega, t)),
+                               rtol=0, atol=1e-14)
 
 
 def test_angular_acceleration_addition(motion):

@@ -191,7 +191,8 @@ def test_manipulability_two_link_closed_form():
     l1, l2 = 0.7, 0.45
     m = two_link(l1, l2)
     for q in np.random.default_rng(35).uniform(-3, 3, (50, 2)):
-        assert np.isclose(manipulability(m.jacobian(q)[:2]), l1 * l2 * abs(np.sin(q[1])), atol=1e-14)
+        assert np.isclose(manipulability(m.jacobian(q)[:2]), l1 * l2 * abs(np.sin(q[1])), rtol=0,
+                          atol=1e-14)
 
 
 def test_manipulability_is_sqrt_det_in_the_right_form(robot):

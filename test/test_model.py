@@ -152,7 +152,7 @@ def test_named_frames_f59(robot):
                        rtol=0, atol=1e-14)
     A = robot.fk(q, "link_2")
     assert np.allclose(robot.fk(q, "tool", reference="link_2"), inverse_transform(A) @ robot.fk(q),
-                       atol=1e-14)
+                       rtol=0, atol=1e-14)
     assert np.allclose(robot.fk(q, "link_2", reference="link_2"), np.eye(4), rtol=0, atol=1e-14)
 
 

@@ -215,7 +215,7 @@ def test_stanford_prismatic_joint_moves_the_wrist_along_the_boom():
     q = np.array([0.3, -0.7, 0.5, 0.2, 0.4, -0.1])
     dq = np.array([0.0, 0.0, 0.25, 0.0, 0.0, 0.0])
     z3 = robot.fk(q, "link_3")[:3, 2]
-    np.testing.assert_allclose(robot.fk(q + dq)[:3, 3] - robot.fk(q)[:3, 3], 0.25 * z3, atol=1e-14)
+    np.testing.assert_allclose(robot.fk(q + dq)[:3, 3] - robot.fk(q)[:3, 3], 0.25 * z3, rtol=0, atol=1e-14)
 
 
 # ---- Franka Emika Panda -------------------------------------------------------------------
