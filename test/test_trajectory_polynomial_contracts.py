@@ -122,6 +122,12 @@ def test_coefficients_are_float_and_broadcast():
     assert rest_to_rest_minimum_time(-4.0, 2.0, 1.0) == pytest.approx(4.0)
 
 
+def test_quintic_defaults_are_rest_to_rest():
+    # θ(t) = 10t³ − 15t⁴ + 6t⁵ from 0 to 1 in 1 s: zero end velocities and accelerations
+    np.testing.assert_allclose(quintic_coefficients(0.0, 1.0, 1.0)[:, 0], [0, 0, 0, 10, -15, 6],
+                               rtol=1e-14, atol=1e-14)
+
+
 def test_time_scale_for_limits_with_and_without_jerk():
     pp = quintic_trajectory([0.0, 0.0], [1.0, -2.0], 1.0)
     v, a, j = pp.derivative_peaks()

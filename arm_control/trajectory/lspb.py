@@ -160,7 +160,9 @@ class LSPBVia:
         minimum = 2.0 * np.abs(delta) / t_d**2
         index = 0 if segment == 0 else 1
         self.minimum_end_accelerations[index] = minimum
-        bad = moving & (discriminant < 0.0)
+        # acc below 2|Δθ|/t_d² leaves no real root; the relative margin, as in F44, accepts the
+        # roundoff of a t_d computed as √(2|Δθ|/θ̈) (fastest_lspb_via's short end segments)
+        bad = moving & (acc < minimum * (1.0 - 1e-12))
         if check and np.any(bad):
             j = int(np.flatnonzero(bad)[0])
             raise TrajectoryError(
