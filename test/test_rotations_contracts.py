@@ -126,3 +126,33 @@ def test_the_checks_return_float_arrays_of_integer_input():
         assert checked.dtype == np.float64
     assert quat.quaternion_wxyz_from_xyzw([0, 0, 0, 1]).dtype == np.float64
     assert quat.quaternion_xyzw_from_wxyz([1, 0, 0, 0]).dtype == np.float64
+
+
+def test_the_named_euler_sets_pass_branch_and_degeneracy_on():
+    R = rot.matrix_from_euler([0.4, 0.7, -1.1], "zyz", extrinsic=False)
+    named_sets = (("zyz", False, rot.euler_zyz_from_matrix), ("zyx", False, rot.euler_zyx_from_matrix),
+                  ("xyz", True, rot.fixed_xyz_from_matrix))
+    for axes, extrinsic, named in named_sets:
+        for branch in ("principal", "other"):
+            angles, degenerate = named(R, branch=branch, return_degenerate=True)
+            np.testing.assert_array_equal(angles, rot.euler_from_matrix(R, axes, extrinsic, branch=branch))
+            assert degenerate is False
+            np.testing.assert_array_equal(named(R, branch=branch), angles)
+    # gimbal lock is reported through each of them
+    for named in (rot.euler_zyx_from_matrix, rot.fixed_xyz_from_matrix):
+        assert named(rot.rotation_y(np.pi / 2), return_degenerate=True)[1] is True
+    assert rot.euler_zyz_from_matrix(rot.rotation_z(0.3), return_degenerate=True)[1] is True
+
+
+def test_axis_angle_past_a_right_angle_about_each_axis():
+    # cos θ < 0: K comes from the symmetric part; its best column is the axis's own
+    for k, basic in enumerate((rot.rotation_x, rot.rotation_y, rot.rotation_z)):
+        K, theta = rot.axis_angle_from_matrix(basic(2.5))
+        np.testing.assert_allclose(K, np.eye(3)[k], rtol=0, atol=1e-15)
+        assert theta == pytest.approx(2.5, abs=1e-15)
+
+
+def test_rotations_close_includes_its_tolerance():
+    R = rot.rotation_z(0.3)
+    assert rot.rotation_matrices_close(R, R, atol=0.0)
+    assert not rot.rotation_matrices_close(R, rot.rotation_z(0.3 + 1e-6), atol=0.9e-6)

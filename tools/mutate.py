@@ -39,7 +39,8 @@ MUTMUT = ROOT / ".venv-mutate" / "bin" / "mutmut"
 KINEMATICS_TESTS = ["test_rotations", "test_quaternions", "test_model", "test_jacobian", "test_statics",
                     "test_ik_analytic", "test_ik_numeric", "test_fk_pinocchio", "test_urdf",
                     "test_robot_files", "test_robot_description_errors", "test_ik_native",
-                    "test_ik_parallel", "test_native_chain", "test_native_kernels", "test_to_urdf"]
+                    "test_ik_parallel", "test_native_chain", "test_native_kernels", "test_to_urdf",
+                    "test_rotations_contracts", "test_velocities_contracts"]
 DYNAMICS_TESTS = ["test_accelerations", "test_actuator", "test_dynamics_pinocchio", "test_inertia",
                   "test_lagrange", "test_newton_euler", "test_dynamics_terms", "test_dynamics_bad_input",
                   "test_dynamics_messages", "test_dynamics_tracing", "test_dynamics_frames",
@@ -47,7 +48,8 @@ DYNAMICS_TESTS = ["test_accelerations", "test_actuator", "test_dynamics_pinocchi
 TRAJECTORY_TESTS = ["test_trajectory_cartesian", "test_trajectory_lspb", "test_trajectory_planner",
                     "test_trajectory_polynomial", "test_trajectory_ruckig", "test_trajectory_contracts",
                     "test_trajectory_cartesian_contracts", "test_trajectory_cartesian_failures",
-                    "test_trajectory_polynomial_contracts"]
+                    "test_trajectory_polynomial_contracts", "test_trajectory_lspb_contracts",
+                    "test_trajectory_lspb_roundoff", "test_trajectory_via_points_contracts"]
 # The control laws' pure tests (closed loops on the pure simulator; test_closed_loop_force is a
 # ROS node test and is left out) and the trajectory execution that drives computed torque.
 CONTROLLER_TESTS = ["test_controllers_joint", "test_controllers_cartesian", "test_controllers_force",
@@ -132,7 +134,8 @@ def recheck(work, target, max_children, match="", sample=0, tests=(), statuses=(
     # a survivor is mutmut's, or one an earlier recheck of a `not checked` mutant let survive
     todo = [n for n, s in mutmut_statuses(work).items()
             if (s in statuses or (s in ("not checked", "no tests") and done.get(n) == "survived"))
-            and done.get(n) != "killed" and (chosen or n not in done) and match in n]
+            and done.get(n) != "killed" and (chosen or n not in done)
+            and any(m in n for m in match.split(","))]
     for t in chosen:
         shutil.copy(ROOT / "test" / f"{t}.py", work / "mutants" / "test" / f"{t}.py")
     if sample and sample < len(todo):
@@ -325,7 +328,8 @@ def main(argv=None):
                         help="only summarise the last (possibly interrupted) run, do not mutate")
     parser.add_argument("--recheck-only", action="store_true",
                         help="only rerun the last run's survivors in fresh processes, then summarise")
-    parser.add_argument("--match", default="", help="recheck only survivors whose name contains this")
+    parser.add_argument("--match", default="",
+                        help="recheck only survivors whose name contains this (or one of several: a,b)")
     parser.add_argument("--sample", type=int, default=0, help="recheck only a seeded sample of this many")
     parser.add_argument("--tests", default="",
                         help="recheck with these test files (comma-separated stems, fastest first)")
