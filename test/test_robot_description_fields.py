@@ -1,0 +1,114 @@
+"""Every numeric field of a joint in a robot file, checked the same way (issue 14's mutation holes):
+a value that is not a number, one that is not finite, and one at or past its bound are each
+refused with the exact message ``file: joints[k].<key path>: <reason>``; a value just inside the
+bound loads and is kept as written. Each case edits one field of config/robots/planar_3r.yaml."""
+
+import copy
+import os
+import warnings
+
+import pytest
+import yaml
+
+from arm_kinematics.model import RobotModel
+from arm_kinematics.robot_description import RobotDataWarning, RobotDescriptionError, load_description
+
+PLANAR_3R = os.path.join(os.path.dirname(__file__), os.pardir, "config", "robots", "planar_3r.yaml")
+with open(PLANAR_3R, encoding="utf-8") as _f:
+    TREE = yaml.safe_load(_f)
+
+ACTUATOR = {"gear_ratio": 50.0, "rotor_inertia": 1e-5, "rotor_damping": 1e-4, "viscous_friction": 0.1,
+            "coulomb_friction": 0.2}
+# key path under joints[1] → (the smallest valid value, is that bound itself refused?)
+BOUNDED = {
+    ("limits", "velocity"): (0.0, True), ("limits", "acceleration"): (0.0, True),
+    ("limits", "jerk"): (0.0, True), ("limits", "effort"): (0.0, True),
+    ("inertial", "mass"): (0.0, False),
+    ("actuator", "gear_ratio"): (0.0, True), ("actuator", "rotor_inertia"): (0.0, False),
+    ("actuator", "rotor_damping"): (0.0, False), ("actuator", "viscous_friction"): (0.0, False),
+    ("actuator", "coulomb_friction"): (0.0, False),
+}
+UNBOUNDED = [("alpha",), ("a",), ("d",), ("theta",), ("limits", "lower"), ("limits", "upper")]
+
+
+def joint_with(path, value):
+    tree = copy.deepcopy(TREE)
+    joint = tree["joints"][1]
+    joint["actuator"] = dict(ACTUATOR)
+    node = joint
+    for k in path[:-1]:
+        node = node[k]
+    node[path[-1]] = value
+    return tree
+
+
+def load(tmp_path, tree):
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(tree, sort_keys=False), encoding="utf-8")
+    return str(path), load_description(str(path))
+
+
+def refusal(tmp_path, path, value):
+    with pytest.raises(RobotDescriptionError) as info:
+        load(tmp_path, joint_with(path, value))
+    return str(info.value), info.value
+
+
+def key_of(path):
+    return "joints[1]." + ".".join(path)
+
+
+@pytest.mark.parametrize("path", UNBOUNDED + list(BOUNDED), ids=".".join)
+def test_a_field_must_be_a_finite_number(tmp_path, path):
+    file = str(tmp_path / "robot.yaml")
+    message, error = refusal(tmp_path, path, "1.0")
+    assert message == f"{file}: {key_of(path)}: must be a number, got str '1.0'"
+    assert (error.source, error.key) == (file, key_of(path))
+    message, _ = refusal(tmp_path, path, True)
+    assert message == f"{file}: {key_of(path)}: must be a number, got bool True"
+    message, _ = refusal(tmp_path, path, float("inf"))
+    assert message == f"{file}: {key_of(path)}: must be finite, got inf"
+
+
+@pytest.mark.parametrize("path", list(BOUNDED), ids=".".join)
+def test_a_bounded_field_at_and_past_its_bound(tmp_path, path):
+    file = str(tmp_path / "robot.yaml")
+    bound, exclusive = BOUNDED[path]
+    relation = ">" if exclusive else ">="
+    message, _ = refusal(tmp_path, path, -0.5)
+    assert message == f"{file}: {key_of(path)}: must be {relation} {bound}, got -0.5"
+    if exclusive:
+        message, _ = refusal(tmp_path, path, bound)
+        assert message == f"{file}: {key_of(path)}: must be > {bound}, got {float(bound)}"
+    else:
+        zero_mass = path == ("inertial", "mass")       # loads, with a warning that says so
+        with pytest.warns(RobotDataWarning) if zero_mass else warnings.catch_warnings(action="error"):
+            _, description = load(tmp_path, joint_with(path, bound))
+        assert _read(description, path) == bound
+    _, description = load(tmp_path, joint_with(path, 1e-3))
+    assert _read(description, path) == 1e-3
+
+
+def test_upper_must_exceed_lower(tmp_path):
+    file = str(tmp_path / "robot.yaml")
+    message, error = refusal(tmp_path, ("limits", "upper"), -2.6)
+    assert message == f"{file}: joints[1].limits.upper: must be greater than lower (-2.6), got -2.6"
+    assert error.key == "joints[1].limits.upper"
+
+
+def test_the_actuator_block_is_read_as_written(tmp_path):
+    _, description = load(tmp_path, joint_with(("actuator", "gear_ratio"), 0.5))
+    actuator = description.joints[1].actuator
+    assert actuator.gear_ratio == 0.5
+    for k, v in ACTUATOR.items():
+        if k != "gear_ratio":
+            assert getattr(actuator, k) == v
+    model = RobotModel.from_yaml(PLANAR_3R)
+    assert model.n == 3
+
+
+def _read(description, path):
+    node = description.joints[1]
+    for k in path:
+        node = getattr(node, k)
+    return node
