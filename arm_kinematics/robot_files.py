@@ -17,7 +17,7 @@ import os
 import pathlib
 import sys
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from arm_kinematics.joint_limits import complete_limits
 from arm_kinematics.model import RobotModel
@@ -89,6 +89,7 @@ class LoadedRobot:
     model: RobotModel
     urdf: str            # the URDF the model was read from, or to_urdf() of a YAML model
     notes: list          # warnings: data loaded as given, limits defaulted (empty = clean)
+    caught: list = field(default_factory=list)   # the same notes as Warning objects (with .findings)
 
 
 def load_robot_source(robot=DEFAULT_ROBOT, robot_description="", base_link="", tip_link="",
@@ -113,10 +114,15 @@ def load_robot_source(robot=DEFAULT_ROBOT, robot_description="", base_link="", t
                 if joint_limits:
                     description, _ = complete_limits(description, joint_limits)
                 model = RobotModel(description)
-                return LoadedRobot(model, model.to_urdf(), [str(w.message) for w in caught])
+                return _loaded(model, model.to_urdf(), caught, [])
         model, notes = _model_from_urdf(xml, source, base_link, tip_link, joint_limits)
         _check_urdf_inertias(xml, source, strict)
-    return LoadedRobot(model, xml, [str(w.message) for w in caught] + notes)
+    return _loaded(model, xml, caught, notes)
+
+
+def _loaded(model, urdf, caught, notes):
+    raised = [w.message for w in caught] + [UserWarning(note) for note in notes]
+    return LoadedRobot(model, urdf, [str(w) for w in raised], raised)
 
 
 def _model_from_urdf(xml, source, base_link, tip_link, joint_limits):
@@ -150,8 +156,8 @@ def load_robot(robot=DEFAULT_ROBOT, robot_description="", base_link="", tip_link
     """
     loaded = load_robot_source(robot, robot_description, base_link, tip_link, xacro_arguments,
                                joint_limits, strict)
-    for note in loaded.notes:
-        warnings.warn(note, RobotDataWarning if "loaded as given" in note else UserWarning, stacklevel=2)
+    for warning in loaded.caught:      # the objects themselves: RobotDataWarning needs its findings
+        warnings.warn(warning, stacklevel=2)
     return loaded.model
 
 

@@ -12,6 +12,7 @@ import yaml
 
 from arm_kinematics.model import RobotModel
 from arm_kinematics.robot_description import RobotDataWarning, RobotDescriptionError, load_description
+from arm_kinematics.robot_files import load_robot
 
 PLANAR_3R = os.path.join(os.path.dirname(__file__), os.pardir, "config", "robots", "planar_3r.yaml")
 with open(PLANAR_3R, encoding="utf-8") as _f:
@@ -112,3 +113,51 @@ def _read(description, path):
     for k in path:
         node = getattr(node, k)
     return node
+
+
+def test_a_tensor_with_one_negative_principal_moment_is_refused(tmp_path):
+    file = str(tmp_path / "robot.yaml")
+    message, error = refusal(tmp_path, ("inertial", "inertia"), [-0.1, 1.0, 1.5, 0.0, 0.0, 0.0])
+    assert error.key == "joints[1].inertial.inertia"
+    assert message.startswith(f"{file}: joints[1].inertial.inertia: must be positive semi-definite, "
+                              "principal moments [-0.1")
+
+
+def test_strict_turns_a_doubt_into_an_error_that_says_so(tmp_path):
+    breaking = [0.1, 0.1, 1.0, 0.0, 0.0, 0.0]            # I1 + I2 < I3
+    path = str(tmp_path / "robot.yaml")
+    (tmp_path / "robot.yaml").write_text(yaml.safe_dump(joint_with(("inertial", "inertia"), breaking)))
+    with pytest.raises(RobotDescriptionError) as info:
+        load_description(path, strict=True)
+    assert str(info.value).endswith("break the triangle inequality I1 + I2 >= I3 (strict)")
+    assert info.value.key == "joints[1].inertial.inertia"
+    with pytest.warns(RobotDataWarning) as caught:
+        load_description(path)
+    (key, reason), = caught[0].message.findings
+    assert key == "joints[1].inertial.inertia" and reason.endswith("I1 + I2 >= I3")
+
+
+def test_a_bad_station_is_named(tmp_path):
+    tree = copy.deepcopy(TREE)
+    tree["station"] = {"xyz": [0.0, 0.0]}
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(tree, sort_keys=False))
+    with pytest.raises(RobotDescriptionError) as info:
+        load_description(str(path))
+    assert str(info.value) == f"{path}: station.xyz: must be a list of 3 numbers, got [0.0, 0.0]"
+
+
+def test_a_urdf_with_a_doubtful_tensor_warns_once_with_its_findings():
+    urdf = os.path.join(os.path.dirname(PLANAR_3R), "ur5.urdf")
+    with open(urdf, encoding="utf-8") as f:
+        xml = f.read()
+    doubtful = 'ixx="0.0151074" ixy="0.0" ixz="0.0" iyy="0.133885835417" iyz="0.0" izz="0.133885835417"'
+    assert doubtful in xml
+    xml = xml.replace(doubtful, 'ixx="0.01" ixy="0.0" ixz="0.0" iyy="0.01" iyz="0.0" izz="0.1"')
+    with pytest.warns(RobotDataWarning) as caught:
+        load_robot(robot_description=xml)
+    warned = [w.message for w in caught if isinstance(w.message, RobotDataWarning)]
+    assert len(warned) == 1 and warned[0].source == "robot_description"
+    (key, reason), = warned[0].findings
+    assert key.startswith("link[") and key.endswith("].inertial.inertia")
+    assert reason.endswith("break the triangle inequality I1 + I2 >= I3")

@@ -157,6 +157,22 @@ def test_strict_makes_them_errors_everywhere(tmp_path):
     assert check_robot_file(str(ROBOTS / "puma560.yaml"), strict=True) == []
 
 
+def test_a_doubtful_file_loads_with_its_warning_through_load_robot_and_the_cli(tmp_path):
+    # load_robot re-raises the loader's RobotDataWarning as the object it was (with .findings):
+    # it used to rebuild it from its text, a TypeError that made `arm-suite check` fail
+    path = published_style_file(tmp_path)
+    with pytest.warns(RobotDataWarning) as caught:
+        model = load_robot(path)
+    (warning,) = [w.message for w in caught if isinstance(w.message, RobotDataWarning)]
+    assert [key for key, _ in warning.findings] == ["joints[0].inertial.mass", "joints[1].inertial.inertia"]
+    assert model.joints[0].inertial.mass == 0.0
+    exe = os.path.join(os.path.dirname(sys.executable), "arm-suite")
+    result = subprocess.run([exe, "check", path], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert ": valid" in result.stdout and "loaded as given" in result.stderr
+    assert "TypeError" not in result.stderr
+
+
 @pytest.mark.parametrize("where, value, words", [
     ("mass", -1.0, ">= 0.0"),
     ("mass", math.inf, "finite"),
