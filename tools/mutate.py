@@ -309,8 +309,13 @@ def run_in(work, target, max_children, fresh_recheck=True):
 
 
 def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["arm_kinematics._native"]:      # the C++ kernels: mutmut cannot mutate C++
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        import mutate_native
+        return mutate_native.main(argv[1:])
     parser = argparse.ArgumentParser(prog="./arm mutate", description=__doc__.split("\n")[0])
-    parser.add_argument("target", nargs="?", choices=sorted(TARGETS),
+    parser.add_argument("target", nargs="?", choices=sorted(TARGETS) + ["arm_kinematics._native"],
                         help="package to mutate (all if omitted)")
     parser.add_argument("file", nargs="?", help="one module of the target, e.g. actuator, or several: a,b")
     parser.add_argument("--max-children", type=int, default=2,
