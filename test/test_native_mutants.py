@@ -60,6 +60,31 @@ def test_a_goal_exactly_at_the_rotation_tolerance_is_the_kernel_s_as_it_is_pytho
     assert tip.solve(beyond, None, True, 1e-5, 1e-5)[0] == _BAD_GOAL
 
 
+def test_the_kernel_takes_its_rotation_tolerance_from_its_own_slot(monkeypatch):
+    """`rotation_atol = tolerances[1]` → `tolerances[0]` (the limit slack): both are 1e-9, so
+    only a model built with another slack tells them apart (the wrapping slack of 1e-6 here)."""
+    import arm_kinematics.ik.native as native_ik
+
+    monkeypatch.setattr(native_ik, "LIMIT_SLACK", 1e-6)
+    m = load(ROBOTS / "puma560.yaml")
+    tip = ready_tip(m)
+    T = m.fk(np.full(6, 0.2))
+    T[:3, :3] = np.eye(3)
+    T[0, 1] = 2e-9                                        # beyond 1e-9, within 1e-6
+    assert tip.solve(T, None, True, 1e-5, 1e-5)[0] == _BAD_GOAL
+
+
+def test_the_kernel_s_answer_codes_are_the_ones_solve_reads():
+    """solve.py reads the kernel's codes as range(5); the module exports them (and BAD_SEED).
+    `... < 0 || ...` → `&&` in the module's set-up skipped adding OUT_OF_REACH."""
+    from arm_kinematics.ik import solve as solve_module
+
+    kernel = native_kernels.load("analytic_ik")
+    names = ["SOLVED", "OUT_OF_REACH", "NO_CANDIDATE", "NONE_FITS", "BAD_GOAL", "BAD_SEED"]
+    assert [getattr(kernel, name) for name in names] == list(range(6))
+    assert [getattr(solve_module, f"_{name}") for name in names[:5]] == list(range(5))
+
+
 # ---- analytic_ik: reading arguments (analytic_ik_load.hpp read_doubles) -------------------------
 def test_the_kernel_reads_only_a_4x4_goal():
     """`view.shape[1] == cols` → `shape[0]`: a (4, 5) float array passed the shape check."""
@@ -246,3 +271,18 @@ def test_joint_3_near_a_half_turn_gives_the_python_candidates(delta):
         assert ours.shape == theirs.shape
         for c in theirs:
             assert np.abs(ours - c).max(axis=1).min() <= 1e-6
+
+
+# ---- chain: batches (chain_py.hpp view_batch) ------------------------------------------------------
+@pytest.mark.parametrize("row", [0, 2])
+def test_a_non_finite_value_in_any_row_of_a_batch_is_refused(row):
+    """view_batch's finiteness scan `for (k = 0; ...)` → `k = 1` let a NaN in the first row
+    through (the tests had one in row 1 only). Every batch call names the row, as the model's
+    check_batch does."""
+    m = load(ROBOTS / "puma560.yaml")
+    for bad in (np.nan, np.inf):
+        Q = np.zeros((3, 6))
+        Q[row, 4] = bad
+        for call in (m.fk_batch, m.jacobian_batch, m.link_frames_batch):
+            with pytest.raises(ValueError, match=rf"not finite in row\(s\) \[{row}\]"):
+                call(Q)
