@@ -286,3 +286,35 @@ def test_a_non_finite_value_in_any_row_of_a_batch_is_refused(row):
         for call in (m.fk_batch, m.jacobian_batch, m.link_frames_batch):
             with pytest.raises(ValueError, match=rf"not finite in row\(s\) \[{row}\]"):
                 call(Q)
+
+
+# ---- chain: the numeric IK's arguments and frozen joints (chain.cpp solve, chain_ik.hpp) ----------
+def test_a_frozen_first_joint_and_unbounded_limits_as_lists_alike_in_both_descents():
+    """solve_ik freezes only joints beyond the tip, never joint 1: `for (i = 0; ...)` → `i = 1`
+    in the step's blocking loop moved a frozen joint 1. Limits given as lists with an infinite
+    bound go through numpy (read_values' second read, `finite=false` → `true` refused them).
+    The compiled descent against solve_numeric_reference (the same steps, the same restarts)."""
+    import time
+
+    from robot_samples import sample
+
+    from arm_kinematics.ik.numeric import solve_numeric, solve_numeric_reference
+
+    m = load(ROBOTS / "puma560.yaml")
+    context = _context(m)
+    _, frame_id, _ = context.tip(m, "tool")
+    active = np.array([False, True, True, True, True, True])
+    lower, upper = m.lower.tolist(), m.upper.tolist()
+    upper[5] = math.inf
+    rng = np.random.default_rng(11)
+    for q in sample(m, rng, 4):
+        seed = q + rng.uniform(-0.3, 0.3, 6)
+        seed[0] = q[0]
+        args = (context.backend, frame_id, m.fk(q), seed, lower, upper, m.is_revolute, 1e-9, 1e-9,
+                time.perf_counter() + 30.0, 7)
+        a = solve_numeric(*args, active=active, max_attempts=2)
+        b = solve_numeric_reference(*args[:4], np.array(lower), np.array(upper), *args[6:], active=active,
+                                    max_attempts=2)
+        assert a["best_q"][0] == seed[0] and b["best_q"][0] == seed[0]
+        assert np.abs(np.asarray(a["best_q"]) - np.asarray(b["best_q"])).max() <= 1e-9
+        assert len(a["solutions"]) == len(b["solutions"])
