@@ -320,6 +320,12 @@ def summarise(results, mutants):
     lo, hi = wilson(total["killed"], n)
     print(f"total: {total['killed']} killed / {n} compiled = {100.0 * total['killed'] / max(1, n):.1f}% "
           f"(95% Wilson {100 * lo:.1f}-{100 * hi:.1f}%), {total['not compiled']} not compiled")
+    closed = [m for m, r in results.items() if r.get("before") == "survived" and r["status"] == "killed"]
+    if closed:      # a recheck of the survivors on newer tests killed these
+        k0 = total["killed"] - len(closed)
+        lo0, hi0 = wilson(k0, n)
+        print(f"before the recheck: {k0} killed / {n} = {100.0 * k0 / n:.1f}% (95% Wilson "
+              f"{100 * lo0:.1f}-{100 * hi0:.1f}%); killed by the recheck: {', '.join(sorted(closed))}")
     for mid in sorted(m for m, r in results.items() if r["status"] == "survived"):
         before, after = diff_line(*by_id[mid]) if mid in by_id else ("?", "?")
         print(f"  survived {mid}\n      - {before}\n      + {after}")
@@ -359,7 +365,8 @@ def main(argv=None):
         summarise(results, mutants)
         return 0
     if args.recheck_survivors:
-        chosen = [m for m in mutants if results.get(m[0], {}).get("status") == "survived" and args.match in m[0]]
+        chosen = [m for m in mutants
+                  if results.get(m[0], {}).get("status") == "survived" and args.match in m[0]]
     todo = [m for m in chosen if args.recheck_survivors or m[0] not in results]
     print(f"[native] {len(mutants)} mutants in {len(files)} files; {len(chosen)} chosen (seed {args.seed}), "
           f"{len(todo)} to run", flush=True)
