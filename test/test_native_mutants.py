@@ -318,3 +318,25 @@ def test_a_frozen_first_joint_and_unbounded_limits_as_lists_alike_in_both_descen
         assert a["best_q"][0] == seed[0] and b["best_q"][0] == seed[0]
         assert np.abs(np.asarray(a["best_q"]) - np.asarray(b["best_q"])).max() <= 1e-9
         assert len(a["solutions"]) == len(b["solutions"])
+
+
+# ---- analytic_ik: the shoulder singularity's threshold (analytic_ik_pieper.hpp PIEPER_SINGULAR) ---
+@pytest.mark.parametrize("offset", [2e-12, 3e-12, 5e-13])
+def test_a_wrist_centre_picometres_off_axis_1_alike(offset):
+    """PIEPER_SINGULAR = 1e-24 m² (pieper.SINGULAR): a wrist centre 2 or 3 pm off axis 1 has its
+    own joint-1 angle, 0.5 pm off takes it from the seed. `1e-24` → `1e-23` (3.2 pm) took the
+    seed at 2 and 3 pm. The kernel's raw candidates against pieper.py's (to 1e-3 rad: at 2 pm
+    from the axis the angle carries the goal's rounding, 1e-16 m, as 5e-5 rad)."""
+    m = variant("puma560", joints={2: {"d": 0.0}, 3: {"a": 0.0}})
+    ready_tip(m)
+    context = _context(m)
+    q = np.array([0.3, -math.pi / 2, -math.pi / 2, 0.4, 0.5, 0.6])
+    W = m.fk(q, "wrist")
+    assert np.hypot(*W[:2, 3]) < 1e-15
+    W[:2, 3] += offset * np.array([math.cos(2.0), math.sin(2.0)])
+    seed = [-1.0, 0.1, 0.2, 0.3, 0.4, 0.5]
+    ours = np.array(context.native.candidates(W, seed))
+    theirs = np.array(context.closed_form.solve(W, seed))
+    assert ours.shape == theirs.shape and len(theirs) > 0
+    for c in theirs:
+        assert np.abs(ours - c).max(axis=1).min() <= 1e-3
