@@ -186,10 +186,12 @@ def test_a_pure_z_translation_is_not_taken_for_the_identity():
     pre is a pure translation along z and whose post has R[0] = 0 (a URDF joint turning about x:
     post = Aᵀ with A ẑ = x̂) then lost its translation. Against the numpy product."""
     A_T = np.array([[0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
-    pre, post = [tz(0.3), tz(-0.2)], [A_T, A_T]
-    chain = bare_chain(pre, post, [True, True])
-    for q in np.random.default_rng(4).uniform(-math.pi, math.pi, (20, 2)):
-        expected = pre[0] @ rz(q[0]) @ post[0] @ pre[1] @ rz(q[1]) @ post[1]
+    unit_y = np.eye(4)
+    unit_y[1, 3] = 1.0                 # `T.p[1] == 0.0` → `== 1.0` took exactly this for the identity
+    pre, post = [tz(0.3), tz(-0.2), unit_y], [A_T, A_T, np.eye(4)]
+    chain = bare_chain(pre, post, [True, True, False])
+    for q in np.random.default_rng(4).uniform(-math.pi, math.pi, (20, 3)):
+        expected = pre[0] @ rz(q[0]) @ post[0] @ pre[1] @ rz(q[1]) @ post[1] @ pre[2] @ tz(q[2])
         assert np.abs(chain.fk(q) - expected).max() <= 1e-12
 
 
