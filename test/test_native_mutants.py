@@ -342,3 +342,49 @@ def test_a_wrist_centre_picometres_off_axis_1_alike(offset):
     assert ours.shape == theirs.shape and len(theirs) > 0
     for c in theirs:
         assert np.abs(ours - c).max(axis=1).min() <= 1e-3
+
+
+def test_the_compiled_descent_refuses_a_tip_on_the_base_and_empty_iteration_counts():
+    """`frames[tip].link < 1` → `< 0` let a tip on link 0 (nothing moves it) through;
+    `max_iterations < 1` → `< 0` took 0 iterations. solve_ik never passes either."""
+    from arm_kinematics.ik.numeric import settings
+
+    m = load(ROBOTS / "puma560.yaml")
+    native, T, seed = m.native, m.fk(np.full(6, 0.3)), np.zeros(6)
+
+    def solve(tip, options):
+        return native.solve(tip, T, seed, m.lower, m.upper, None, 1e-6, 1e-6, 1.0, 3, False, 1, options)
+
+    assert len(solve(native.index("tool"), settings())["solutions"]) <= 1
+    with pytest.raises(ValueError, match="tip must be the index of a frame on a moving link"):
+        solve(native.index("base"), settings())
+    for k in (2, 3, 4):
+        options = list(settings())
+        options[k] = 0
+        with pytest.raises(ValueError, match="counts must be positive"):
+            solve(native.index("tool"), tuple(options))
+
+
+@pytest.mark.parametrize("axis", [[-1.0, 0.3, 0.2], [0.2, -1.0, 0.4], [0.3, 0.2, -1.0], [1.0, -0.6, 0.0]])
+def test_a_half_turn_orientation_error_alike_in_both_descents(axis):
+    """Near a half turn (angle >= 3 rad) the rotation vector's axis comes from the symmetric
+    part and its sign from the skew part (chain_ik.hpp pose_error): `a[0] * sx` → `a[1] * sx`
+    flipped it for axes along x. The first step from a seed 3.1 rad off the goal, compiled and
+    solve_numeric_reference (the same steps): the same iterates."""
+    import time
+
+    from arm_kinematics.ik.numeric import solve_numeric, solve_numeric_reference
+    from arm_kinematics.rotations import matrix_from_axis_angle
+
+    m = load(ROBOTS / "puma560.yaml")
+    context = _context(m)
+    _, frame_id, _ = context.tip(m, "tool")
+    q = np.array([0.3, -0.7, 0.4, 0.9, 1.2, -0.5])
+    goal = m.fk(q)
+    goal[:3, :3] = matrix_from_axis_angle(np.asarray(axis) / np.linalg.norm(axis), 3.1) @ goal[:3, :3]
+    args = (context.backend, frame_id, goal, q, m.lower, m.upper, m.is_revolute, 1e-9, 1e-9,
+            time.perf_counter() + 30.0, 5)
+    a = solve_numeric(*args, max_attempts=1)
+    b = solve_numeric_reference(*args, max_attempts=1)
+    assert a["iterations"] == b["iterations"]
+    assert np.abs(np.asarray(a["best_q"]) - np.asarray(b["best_q"])).max() <= 1e-9
