@@ -14,7 +14,7 @@ from test_ik_analytic import variant
 
 import arm_kinematics._native as native_kernels
 from arm_kinematics.ik import solve_ik
-from arm_kinematics.ik.goals import check_transform
+from arm_kinematics.ik.goals import check_transform, pose_errors
 from arm_kinematics.ik.solve import _BAD_GOAL, _context
 
 
@@ -121,10 +121,9 @@ def test_a_little_endian_buffer_is_read_as_a_native_one():
     assert ours[0] == theirs[0] == 0 and np.array_equal(ours[1], theirs[1])
 
 
-@pytest.mark.xfail(strict=True, reason="analytic_ik_load.hpp read_doubles reads view.strides, which a "
-                                       "ctypes array leaves NULL: the interpreter crashes (found here)")
 def test_a_ctypes_goal_is_solved_as_a_numpy_goal():
-    """In a child process: the crash would take pytest down with it."""
+    """In a child process: the crash it was (read_doubles read the NULL strides a ctypes array
+    exports; found by the C++ mutation sample) would take pytest down with it."""
     import subprocess
     import sys
     from pathlib import Path
@@ -388,3 +387,24 @@ def test_a_half_turn_orientation_error_alike_in_both_descents(axis):
     b = solve_numeric_reference(*args, max_attempts=1)
     assert a["iterations"] == b["iterations"]
     assert np.abs(np.asarray(a["best_q"]) - np.asarray(b["best_q"])).max() <= 1e-9
+
+
+# ---- analytic_ik: the reported pose errors (analytic_ik_chain.hpp pose_errors) -----------------
+def test_the_kernel_reports_the_textbook_pose_errors_of_an_inexact_candidate():
+    """A solution found within a loose tolerance is off the goal by 1e-4 rad: its reported
+    position and orientation errors are goals.pose_errors of it, to rounding. (One product of
+    the trace RᵀR_goal with a flipped sign survived: exact solutions have errors ~1e-16
+    whichever way the trace is summed.)"""
+    m = load(ROBOTS / "ur5.yaml")
+    tip = ready_tip(m)
+    rng = np.random.default_rng(160)
+    for _ in range(50):
+        q = rng.uniform(-2.5, 2.5, 6)
+        T = m.fk(q)
+        near = q + rng.uniform(-3e-4, 3e-4, 6)
+        code, first, solutions, position_error, orientation_error = tip.rank(T, None, True, 1e-2, 1e-2,
+                                                                           near[None, :])[:5]
+        assert code == 0
+        p, o = pose_errors(m.fk(np.array(first)), T)
+        assert 1e-6 < o and position_error == pytest.approx(p, rel=1e-9, abs=1e-15)
+        assert orientation_error == pytest.approx(o, rel=1e-9, abs=1e-15)

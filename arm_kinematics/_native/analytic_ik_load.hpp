@@ -46,10 +46,13 @@ inline bool read_doubles(PyObject* obj, int ndim, Py_ssize_t rows, Py_ssize_t co
               view.ndim == ndim && view.shape[0] == rows && (ndim == 1 || view.shape[1] == cols);
     if (ok) {
         const char* base = static_cast<const char*>(view.buf);
+        // an exporter may leave strides NULL (ctypes does): the buffer is then C-contiguous
+        const Py_ssize_t row_stride = view.strides ? view.strides[0] : (ndim == 1 ? 8 : cols * 8);
+        const Py_ssize_t col_stride = view.strides && ndim == 2 ? view.strides[1] : 8;
         for (Py_ssize_t i = 0; i < rows; ++i)
             for (Py_ssize_t j = 0; j < (ndim == 1 ? 1 : cols); ++j) {
                 double v;
-                std::memcpy(&v, base + i * view.strides[0] + (ndim == 1 ? 0 : j * view.strides[1]), 8);
+                std::memcpy(&v, base + i * row_stride + (ndim == 1 ? 0 : j * col_stride), 8);
                 out[i * (ndim == 1 ? 1 : cols) + j] = v;
             }
     }

@@ -225,9 +225,11 @@ static PyObject* tip_rank(TipObject* self, PyObject* const* args, Py_ssize_t nar
               view.format && std::strcmp(view.format, "d") == 0;
     int count = ok ? static_cast<int>(view.shape[0]) : 0;
     double raw[MAX_CANDIDATES][6];
+    const Py_ssize_t row_stride = view.strides ? view.strides[0] : 48;   // NULL strides: C-contiguous
+    const Py_ssize_t col_stride = view.strides ? view.strides[1] : 8;
     for (int i = 0; i < count; ++i)
         for (int j = 0; j < 6; ++j)
-            std::memcpy(&raw[i][j], static_cast<const char*>(view.buf) + i * view.strides[0] + j * view.strides[1], 8);
+            std::memcpy(&raw[i][j], static_cast<const char*>(view.buf) + i * row_stride + j * col_stride, 8);
     PyBuffer_Release(&view);
     if (!ok) {
         PyErr_SetString(PyExc_ValueError, "rank: candidates must be a (k, 6) float64 array, k <= 32");
