@@ -138,10 +138,10 @@ class KinematicsBackend:
         self.tool_pose_xyz_quat_xyzw = tool_pose_xyz_quat_xyzw
 
     def frame_id(self, frame):
-        """Pinocchio frame id of a model frame name (ValueError for an unknown name)."""
+        """Pinocchio frame id of a model frame name (ValueError for any other name: Pinocchio's
+        own "universe" and chain frames "{i}" are not frames of the model)."""
         if frame not in self._ids:
-            if frame == "station" or not self.model.existFrame(frame):
-                self.robot.frame_link(frame)        # raises UnknownFrameError naming the frames
+            self.robot.frame_link(frame)            # raises UnknownFrameError naming the frames
             self._ids[frame] = self.model.getFrameId(frame)
         return self._ids[frame]
 
@@ -271,6 +271,8 @@ class PublicKinematics:
                     raise ValueError
                 if frame in base_names:
                     return frame_jacobian(model, data, q, tip_id, lwa)
+                if q.shape != shape:    # the calls below are outside this try
+                    raise ValueError
             except Exception:           # as in fk: check() raises our message or converts
                 data = data_of_thread()
                 q = check(q)
