@@ -142,8 +142,7 @@ def test_batch_calls_run_the_compiled_kernel_when_it_is_built():
     """Bit for bit the compiled chain's answer (the numpy kernel rounds differently here)."""
     model = odd_dh("modified")
     native = model.native
-    if native is None:
-        pytest.skip("compiled chain not built")
+    assert native is not None            # built by ./arm setup (test_native_kernels)
     Q = sample_q(model, np.random.default_rng(6), 50)
     fallback = ChainKernel(model)
     assert np.array_equal(model.link_frames_batch(Q), native.link_frames_batch(Q))
