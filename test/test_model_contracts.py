@@ -238,3 +238,28 @@ def test_an_unknown_convention_is_refused():
     with pytest.raises(ValueError) as error:
         RobotModel(description)
     assert str(error.value) == "dh_convention must be modified, standard or urdf, got 'craig'"
+
+
+def test_link_axes_are_the_joint_axes_seen_from_the_link_frames(odd):
+    """link_axes[i] = ^iẐ_i and link_axis_points[i] a point of joint i's axis, both in link frame {i}."""
+    q = sample_q(odd, np.random.default_rng(7), 1)[0]
+    Z, P = odd.joint_axes(odd.link_frames_dh_product(q))
+    assert odd.link_axes.shape == odd.link_axis_points.shape == (odd.n, 3)
+    for i in range(odd.n):
+        T = named_pose(odd, q, f"link_{i + 1}")
+        assert np.abs(T[:3, :3] @ odd.link_axes[i] - Z[i]).max() < TOL
+        point = T[:3, :3] @ odd.link_axis_points[i] + T[:3, 3]
+        assert np.abs(np.cross(Z[i], point - P[i])).max() < TOL
+    if odd.dh_convention == "modified":
+        assert np.array_equal(odd.link_axes, np.tile([0.0, 0.0, 1.0], (odd.n, 1)))
+        assert np.array_equal(odd.link_axis_points, np.zeros((odd.n, 3)))
+
+
+def test_textbook_defaults_are_the_tool_in_the_base(odd):
+    q = sample_q(odd, np.random.default_rng(8), 1)[0]
+    assert np.abs(odd.fk_dh_product(q) - named_pose(odd, q, "tool")).max() < TOL
+    assert np.abs(odd.jacobian_from_axes(q) - numeric_jacobian(odd, q, "tool")).max() < 1e-8
+    assert np.abs(odd.jacobian_from_axes(q, tip="link_2") - numeric_jacobian(odd, q, "link_2")).max() < 1e-8
+    R = named_pose(odd, q, "link_3")[:3, :3]
+    J = numeric_jacobian(odd, q, "tool")
+    assert np.abs(odd.jacobian_from_axes(q, "link_3") - np.vstack((R.T @ J[:3], R.T @ J[3:]))).max() < 1e-8

@@ -162,3 +162,26 @@ def test_first_calls_with_default_arguments(compiled):
         reference = [model.fk_dh_product(q, "tool", "base"), model.jacobian_from_axes(q, "base", "tool"),
                      model.link_frames_dh_product(q)][makers.index(make) % 3]
         assert np.abs(expected - reference).max() < TOL
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_first_calls_pass_every_argument(compiled):
+    """A model's first fk / jacobian call builds the compiled path and passes q, frame, reference
+    (tip) on; so does every batch call."""
+    def fresh():
+        model = odd_dh("standard")
+        if not compiled:
+            model._native = False
+        return model
+
+    q = sample_q(fresh(), np.random.default_rng(4), 1)[0]
+    Q = np.array([q, -q])
+    relative = np.linalg.inv(named_pose(fresh(), q, "link_2")) @ named_pose(fresh(), q, "link_5")
+    assert np.abs(fresh().fk(q, "link_5", "link_2") - relative).max() < TOL
+    assert np.abs(fresh().fk(q, frame="link_5", reference="link_2") - relative).max() < TOL
+    J = fresh().jacobian_from_axes(q, "link_1", "link_4")
+    assert np.abs(fresh().jacobian(q, "link_1", "link_4") - J).max() < TOL
+    assert np.abs(fresh().jacobian(q, frame="link_1", tip="link_4") - J).max() < TOL
+    assert np.abs(fresh().fk_batch(Q, "link_3")[0] - named_pose(fresh(), q, "link_3")).max() < TOL
+    assert np.abs(fresh().fk_batch(Q, "station")[1] - named_pose(fresh(), -q, "station")).max() < TOL
+    assert np.abs(fresh().jacobian_batch(Q, "link_1", "link_4")[0] - J).max() < TOL
