@@ -185,3 +185,30 @@ def test_first_calls_pass_every_argument(compiled):
     assert np.abs(fresh().fk_batch(Q, "link_3")[0] - named_pose(fresh(), q, "link_3")).max() < TOL
     assert np.abs(fresh().fk_batch(Q, "station")[1] - named_pose(fresh(), -q, "station")).max() < TOL
     assert np.abs(fresh().jacobian_batch(Q, "link_1", "link_4")[0] - J).max() < TOL
+
+
+def test_the_compiled_chain_refuses_with_the_model_s_messages():
+    """q, Q and frame names the chain kernel cannot take go to check_configuration, check_batch
+    and frame_link, which convert or raise the model's own messages."""
+    model = odd_dh("modified")
+    assert model.native is not None
+    names = ", ".join(model.joint_names)
+    q = [0.1] * 8
+    assert np.array_equal(model.fk(q), model.fk(np.array(q)))
+    assert np.array_equal(model.fk(["0.1"] * 8), model.fk(q))          # converted as check_configuration does
+    for call in (model.fk, model.jacobian, model.link_frames):
+        with pytest.raises(ValueError) as error:
+            call(np.zeros(7))
+        assert str(error.value) == f"q must have 8 entries ({names}), got shape (7,)"
+    with pytest.raises(ValueError) as error:
+        model.fk_batch(np.zeros((2, 7)))
+    assert str(error.value) == "Q must have shape (N, 8), got (2, 7)"
+    assert np.array_equal(model.fk_batch([q, q]), model.fk_batch(np.array([q, q])))
+    for call in (lambda: model.fk(q, "nowhere"), lambda: model.fk_batch([q], "nowhere"),
+                 lambda: model.jacobian(q, "base", "nowhere")):
+        with pytest.raises(UnknownFrameError) as error:
+            call()
+        assert str(error.value) == "unknown frame 'nowhere'; known frames: " + ", ".join(model.frame_names)
+    with pytest.raises(UnknownFrameError) as error:
+        model.jacobian(q, "base", "station")
+    assert str(error.value) == "frame 'station' is not attached to a link (it is ^B_S T = model.B_S_T)"
