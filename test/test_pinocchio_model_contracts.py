@@ -8,6 +8,7 @@ import threading
 import numpy as np
 import pytest
 from odd_chains import named_pose, numeric_jacobian, odd_dh, odd_urdf, sample_q
+from robot_samples import ROBOTS, load
 
 from arm_kinematics.model import UnknownFrameError
 from arm_kinematics.pinocchio_model import (
@@ -239,3 +240,21 @@ def test_pinocchio_model_carries_the_limits_gravity_and_inertias():
     assert kinds == ["JointModelRZ" if r else "JointModelPZ" for r in model.is_revolute]
     for i in range(model.n + 1):
         assert tree_model.existFrame(chain_frame(i)) and chain_frame(i) == f"{{{i}}}"
+
+
+def test_pinocchio_bodies_are_the_link_inertias_and_armature_is_optional():
+    """Link i's inertia sits at post_i in joint i (mass, COM and tensor moved there), and the
+    reflected rotor inertia η² I_m (F50) is Pinocchio's armature only when asked for."""
+    model = load(ROBOTS / "ur5.yaml")                 # standard DH: post_i is not the identity
+    tree_model = build_pinocchio_model(model)
+    assert np.array_equal(tree_model.armature, np.zeros(model.n))
+    for i, joint in enumerate(model.joints):
+        body = tree_model.inertias[i + 1]
+        R, p = model.post[i][:3, :3], model.post[i][:3, 3]
+        assert body.mass == joint.inertial.mass
+        assert np.abs(body.lever - (R @ joint.inertial.com + p)).max() < TOL
+        assert np.abs(body.inertia - R @ joint.inertial.inertia @ R.T).max() < TOL
+    puma = load(ROBOTS / "puma560.yaml")
+    armature = [j.actuator.gear_ratio ** 2 * j.actuator.rotor_inertia for j in puma.joints]
+    assert np.abs(build_pinocchio_model(puma, with_armature=True).armature - armature).max() < TOL
+    assert np.array_equal(build_pinocchio_model(puma).armature, np.zeros(6)) and min(armature) > 0
