@@ -291,6 +291,8 @@ def plan_ruckig_waypoints(start, waypoints, limits, duration=0.0):
         return ConcatenatedTrajectory(best)
     if duration < minimum * (1.0 - 1e-9):
         raise _too_short_error(duration, minimum, best)
+    if duration <= minimum:       # within the 1e-9 allowance: Ruckig has no faster chain to stretch
+        return ConcatenatedTrajectory(best)
     c = duration / minimum
     shares = np.array([s.duration for s in best]) * c
     shares[-1] = duration - np.sum(shares[:-1])
