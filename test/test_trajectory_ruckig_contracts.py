@@ -58,6 +58,9 @@ def test_every_field_is_checked_for_size_and_value():
     # an absent derivative does not end the checks of the fields after it
     assert _refusal(current_velocity=None, target_velocity=[0.0]) == (
         "target_velocity must have 2 entries, got 1", {"field": "target_velocity"})
+    # None is no number (read as NaN)
+    assert _refusal(current_velocity=[None, 0.0], names=NAMES) == (
+        "current_velocity of a is nan; must be finite", {"field": "current_velocity", "joint": "a"})
     # a (1, n) array holds n entries
     assert _refusal(max_velocity=[[1.0, -2.0]], names=NAMES) == (
         "max_velocity of b is -2.0; limits must be > 0", {"field": "max_velocity", "joint": "b"})
@@ -162,7 +165,7 @@ def _ends(segments):
 
 def test_chain_halves_an_infeasible_via_velocity():
     """3·v_max at the via point is refused by Ruckig; halved twice it is 0.75·v_max and kept."""
-    segments, used = _chain(JointState(POINTS[0]), POINTS, [[0.0, 0.0], [3.0, 6.0], [0.0, 0.0]], LIMITS)
+    segments, used = _chain(JointState(POINTS[0]), POINTS, [[0, 0], [3, 6], [0, 0]], LIMITS)   # ints too
     np.testing.assert_array_equal(used, [[0.0, 0.0], [0.75, 1.5], [0.0, 0.0]])
     np.testing.assert_allclose(_ends(segments), POINTS[1:], rtol=0, atol=1e-12)
     np.testing.assert_allclose(segments[0].state_at(segments[0].duration).velocity, [0.75, 1.5], atol=1e-12)

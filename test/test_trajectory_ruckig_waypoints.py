@@ -116,7 +116,9 @@ def _via(trajectory):
     return trajectory.evaluate(trajectory.starts)[1]
 
 
-CASES = [(seed, n, m, fast) for seed in range(8) for n, m, fast in ((3, 4, False), (2, 3, True))]
+# (18, 39: a spline velocity beyond -v_max is clipped and it matters; m = 2: a single via point)
+CASES = [(seed, n, m, fast) for seed in range(8) for n, m, fast in ((3, 4, False), (2, 3, True))] + [
+    (18, 3, 4, False), (39, 3, 4, False), (0, 2, 2, False), (1, 3, 2, True)]
 
 
 @pytest.mark.parametrize("seed, n, m, fast", CASES)
@@ -193,6 +195,9 @@ def test_a_moving_start_that_cannot_be_stretched_stops_at_every_waypoint():
     assert (error.value.code, error.value.details) == ("PLANNING_FAILED", {"value": duration})
     assert error.value.message == (f"ruckig found no chain through the waypoints lasting {duration:.6g} s "
                                    f"(the fastest takes {fastest.duration:.6g} s)")
+    # within the 1e-9 allowance below stopping at every waypoint: that chain
+    close = plan_ruckig_waypoints(MOVING, PATH, ONE, rest * (1 - 0.5e-9))
+    np.testing.assert_allclose(np.diff(close.starts), _stopping(), rtol=1e-9)
     with pytest.raises(TrajectoryError) as error:
         plan_ruckig_waypoints(MOVING, PATH, ONE, fastest.duration * (1 - 2e-9))
     assert error.value.code == "JOINT_LIMIT_VIOLATED"
