@@ -240,3 +240,12 @@ def test_cartesian_line_passes_the_request_through():
     with pytest.raises(TrajectoryError) as error:
         plan("cartesian_line", q0, poses, limits, **request, max_joint_step=1e-6)
     assert error.value.code == "NO_IK_SOLUTION"
+
+
+def test_a_value_error_deeper_down_is_an_invalid_request_naming_the_method():
+    """Poses of different shapes fail in numpy (not in the pose check): still the request's
+    fault, INVALID_REQUEST with the method and numpy's words, no details."""
+    with pytest.raises(TrajectoryError) as error:
+        plan("cartesian_line", START, [np.eye(4), np.eye(3)], LIMITS, model=object())
+    assert error.value.code == "INVALID_REQUEST" and error.value.details == {}
+    assert error.value.message.startswith("cartesian_line: setting an array element with a sequence")
