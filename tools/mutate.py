@@ -52,7 +52,9 @@ TRAJECTORY_TESTS = ["test_trajectory_cartesian", "test_trajectory_lspb", "test_t
                     "test_trajectory_polynomial", "test_trajectory_ruckig", "test_trajectory_contracts",
                     "test_trajectory_cartesian_contracts", "test_trajectory_cartesian_failures",
                     "test_trajectory_polynomial_contracts", "test_trajectory_lspb_contracts",
-                    "test_trajectory_lspb_roundoff", "test_trajectory_via_points_contracts"]
+                    "test_trajectory_lspb_roundoff", "test_trajectory_via_points_contracts",
+                    "test_trajectory_planner_contracts", "test_trajectory_planner_durations",
+                    "test_trajectory_ruckig_contracts", "test_trajectory_ruckig_waypoints"]
 # The control laws' pure tests (closed loops on the pure simulator; test_closed_loop_force is a
 # ROS node test and is left out) and the trajectory execution that drives computed torque.
 CONTROLLER_TESTS = ["test_controllers_joint", "test_controllers_cartesian", "test_controllers_force",
