@@ -121,7 +121,8 @@ def mutmut_statuses(work):
     return statuses
 
 
-def recheck(work, target, max_children, match="", sample=0, tests=(), statuses=("survived",)):
+def recheck(work, target, max_children, match="", sample=0, tests=(), statuses=("survived",),
+            in_process=False):
     """Run survivors again in a fresh process with their file's tests (see RECHECK_WHY):
     all of them, or those whose name contains `match`, or a seeded sample of `sample`.
 
@@ -145,7 +146,8 @@ def recheck(work, target, max_children, match="", sample=0, tests=(), statuses=(
         shutil.copy(ROOT / "test" / f"{t}.py", work / "mutants" / "test" / f"{t}.py")
     if sample and sample < len(todo):
         todo = sorted(random.Random(14).sample(todo, sample))
-    print(f"[mutate] {target}: rechecking {len(todo)} survivors in fresh processes", flush=True)
+    where = "in one process" if in_process and chosen else "in fresh processes"
+    print(f"[mutate] {target}: rechecking {len(todo)} survivors {where}", flush=True)
 
     def one(name):
         path = _file_of(name)
@@ -166,6 +168,17 @@ def recheck(work, target, max_children, match="", sample=0, tests=(), statuses=(
             code = "timeout"
         return name, "survived" if code == 0 else "killed"
 
+    if in_process and chosen:
+        # one process for all (tools/mutate_inprocess.py): only for code that runs at call time
+        names, results = work / "inprocess_todo.json", work / "recheck_inprocess.json"
+        names.write_text(json.dumps(todo))
+        subprocess.run([str(VENV_PYTHON), str(ROOT / "tools" / "mutate_inprocess.py"), str(work), str(names),
+                        ",".join(chosen), str(results)], env=dict(os.environ, PYTHONDONTWRITEBYTECODE="1",
+                                                                  OMP_NUM_THREADS="1"))
+        if results.exists():
+            done.update(json.loads(results.read_text()))
+        done_path.write_text(json.dumps(done, indent=1))
+        return
     with ThreadPoolExecutor(max_children) as pool:
         for k, (name, status) in enumerate(pool.map(one, todo)):
             done[name] = status
@@ -343,6 +356,9 @@ def main(argv=None):
     parser.add_argument("--sample", type=int, default=0, help="recheck only a seeded sample of this many")
     parser.add_argument("--tests", default="",
                         help="recheck with these test files (comma-separated stems, fastest first)")
+    parser.add_argument("--in-process", action="store_true",
+                        help="recheck in one process (tools/mutate_inprocess.py; with --tests): for code "
+                             "that runs at call time only, not for functions called at import")
     parser.add_argument("--not-checked", action="store_true",
                         help="recheck the mutants the last run left not checked (with --tests)")
     args = parser.parse_args(argv)
@@ -362,7 +378,8 @@ def main(argv=None):
             statuses = ("survived", "no tests") if tests else ("survived",)
             if args.not_checked:
                 statuses = ("not checked",)
-            recheck(work, t, min(args.max_children, 2), args.match, args.sample, tests, statuses)
+            recheck(work, t, min(args.max_children, 2), args.match, args.sample, tests, statuses,
+                    args.in_process)
             print(summarise(work, t), flush=True)
         return 0
     max_children = min(args.max_children, 2)
