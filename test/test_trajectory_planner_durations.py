@@ -235,3 +235,19 @@ def test_point_to_point_stops_at_every_waypoint_after_a_moving_start():
             around = np.searchsorted(s.times, t) + np.array([-1, 0, 1])
             bound = 2e-3 * limits.acceleration.max()          # two periods at the acceleration limit
             np.testing.assert_allclose(s.velocities[around], 0.0, rtol=0, atol=bound, err_msg=method)
+
+
+@pytest.mark.parametrize("method", ["cubic_via", "cubic_via_continuous"])
+def test_via_point_splines_ignore_the_jerk_limit_and_name_themselves_when_too_short(method):
+    """A cubic spline's jerk is piecewise constant and not limited (only cubic's peaks in velocity
+    and acceleration are fitted): a tight jerk limit leaves the fastest spline as it is. A too-short
+    duration is refused naming the method asked for."""
+    points = [[0.5, -0.2, 0.3], [1.0, 0.4, 0.0]]
+    free = JointLimits(-np.full(3, 3.0), np.full(3, 3.0), [1.0, 0.5, 2.0], [2.0, 4.0, 1.0], np.inf, NAMES)
+    tight = JointLimits(-np.full(3, 3.0), np.full(3, 3.0), [1.0, 0.5, 2.0], [2.0, 4.0, 1.0], 1e-3, NAMES)
+    fastest = plan(method, np.zeros(3), points, free).duration
+    assert plan(method, np.zeros(3), points, tight).duration == fastest
+    with pytest.raises(TrajectoryError) as error:
+        plan(method, np.zeros(3), points, free, duration=0.5 * fastest)
+    assert error.value.message.startswith(f"{method}: duration {0.5 * fastest:.6g} s is shorter than the "
+                                          "fastest")
