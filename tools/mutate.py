@@ -43,7 +43,7 @@ KINEMATICS_TESTS = ["test_rotations", "test_quaternions", "test_model", "test_ja
                     "test_rotations_contracts", "test_velocities_contracts", "test_fast_kinematics_contracts",
                     "test_model_contracts", "test_model_frames_contracts", "test_pinocchio_model_contracts",
                     "test_joint_limits_contracts", "test_robot_description_fields", "test_native_mutants",
-                    "test_urdf_contracts"]
+                    "test_urdf_contracts", "test_ik_goals_contracts"]
 DYNAMICS_TESTS = ["test_accelerations", "test_actuator", "test_dynamics_pinocchio", "test_inertia",
                   "test_lagrange", "test_newton_euler", "test_dynamics_terms", "test_dynamics_bad_input",
                   "test_dynamics_messages", "test_dynamics_tracing", "test_dynamics_frames",

@@ -131,13 +131,3 @@ def rotation_angle(E):
     e = E.tolist()
     sx, sy, sz = e[2][1] - e[1][2], e[0][2] - e[2][0], e[1][0] - e[0][1]
     return math.atan2(0.5 * math.sqrt(sx * sx + sy * sy + sz * sz), 0.5 * (e[0][0] + e[1][1] + e[2][2] - 1.0))
-
-
-def pose_errors_batch(T, T_goal):
-    """Vectorised :func:`pose_errors`: (N, 4, 4) poses against one goal → two (N,) arrays."""
-    dp = T[:, :3, 3] - T_goal[:3, 3]
-    E = np.einsum("nji,jk->nik", T[:, :3, :3], T_goal[:3, :3])
-    s = 0.5 * np.sqrt((E[:, 2, 1] - E[:, 1, 2]) ** 2 + (E[:, 0, 2] - E[:, 2, 0]) ** 2
-                      + (E[:, 1, 0] - E[:, 0, 1]) ** 2)
-    c = 0.5 * (E[:, 0, 0] + E[:, 1, 1] + E[:, 2, 2] - 1.0)
-    return np.sqrt(np.einsum("ni,ni->n", dp, dp)), np.arctan2(s, c)

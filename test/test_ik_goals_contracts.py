@@ -1,0 +1,28 @@
+"""Contracts of ik/goals.check_transform that the IK tests do not reach (issue 14's sampled
+mutation holes): integer input comes back as floats, and a goal whose rotation has exact zeros
+where a cofactor divides is a rotation like any other."""
+
+import numpy as np
+import pytest
+
+from arm_kinematics.ik.goals import check_transform
+
+
+def test_an_integer_transform_is_returned_as_floats():
+    T = check_transform(np.eye(4, dtype=int), "T_goal")
+    assert T.dtype == np.float64
+    np.testing.assert_array_equal(T, np.eye(4))
+
+
+@pytest.mark.parametrize("R", [
+    [[0, -1, 0], [1, 0, 0], [0, 0, 1]],        # a quarter turn about z: r00 = 0 exactly
+    [[0, 0, 1], [1, 0, 0], [0, 1, 0]],         # a cyclic permutation: no diagonal at all
+])
+def test_exact_zeros_in_the_rotation_are_accepted(R):
+    T = np.eye(4)
+    T[:3, :3] = R
+    np.testing.assert_array_equal(check_transform(T, "T_goal"), T)
+    T[:3, 0] *= -1.0                          # the same with one axis flipped is a reflection
+    with pytest.raises(ValueError) as info:
+        check_transform(T, "T_goal")
+    assert str(info.value) == "T_goal: rotation part is a reflection (det = -1), not a rotation"
