@@ -156,3 +156,9 @@ def test_rotations_close_includes_its_tolerance():
     R = rot.rotation_z(0.3)
     assert rot.rotation_matrices_close(R, R, atol=0.0)
     assert not rot.rotation_matrices_close(R, rot.rotation_z(0.3 + 1e-6), atol=0.9e-6)
+
+
+def test_equal_rotation_quaternions_include_their_tolerance():
+    q = quat.quaternion_wxyz_from_axis_angle([0.0, 0.6, 0.8], 0.4)
+    assert quat.quaternions_equal_rotation(q, q, atol=0.0)
+    assert quat.quaternions_equal_rotation(q, -q, atol=0.0)

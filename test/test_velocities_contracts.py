@@ -2,10 +2,20 @@
 singularity_report passes to the model, how it scales and signs what it reports, its exact message,
 and the rank-deficient cases of condition_number, without a RuntimeWarning."""
 
+import os
+
 import numpy as np
 import pytest
 
-from arm_kinematics.velocities import condition_number, manipulability, singularity_report
+from arm_kinematics.model import RobotModel
+from arm_kinematics.velocities import (
+    condition_number,
+    jacobian_from_propagation,
+    manipulability,
+    singularity_report,
+)
+
+PUMA_560 = os.path.join(os.path.dirname(__file__), os.pardir, "config", "robots", "puma560.yaml")
 
 
 class GivenJacobian:
@@ -97,3 +107,12 @@ def test_the_message_says_what_the_fields_say():
 def test_length_scale_must_be_positive(scale):
     with pytest.raises(ValueError, match=r"^length_scale must be > 0 m, got "):
         singularity_report(GivenJacobian(np.eye(6)[:, :3]), [0.0] * 3, length_scale=scale)
+
+
+def test_the_propagated_jacobian_of_the_base_frame_is_zero():
+    # no joint moves {0}: the recursion runs no step, and its zero start is the answer
+    model = RobotModel.from_yaml(PUMA_560)
+    q = np.array([0.3, -0.7, 0.4, 0.9, 1.2, -0.5])
+    for tip in ("link_0", "base"):
+        np.testing.assert_array_equal(jacobian_from_propagation(model, q, tip=tip), np.zeros((6, 6)))
+    np.testing.assert_allclose(jacobian_from_propagation(model, q), model.jacobian(q), rtol=0, atol=1e-12)
