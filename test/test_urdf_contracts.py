@@ -50,3 +50,21 @@ def test_a_xacro_argument_must_be_name_colon_equals_value(item):
     assert str(info.value) == f"xacro_arguments: {item}: must be name:=value"
     assert (info.value.source, info.value.key) == ("xacro_arguments", item)
     assert parse_xacro_arguments("a:=1 b:=x:=y") == {"a": "1", "b": "x:=y"}
+
+
+def _refused(xml):
+    with pytest.raises(RobotDescriptionError) as info:
+        chain_from_urdf(xml)
+    return info.value
+
+
+def test_malformed_urdfs_are_refused_naming_the_key():
+    error = _refused("<robot><link></robot>")
+    assert error.key == "<file>" and error.reason.startswith("is not valid XML: ")
+    no_parent = TWO_LINKS.format(axis="").replace('<parent link="base"/>', "<parent/>")
+    error = _refused(no_parent)
+    assert (error.key, error.reason) == ("joint[j1].parent", "missing attribute 'link'")
+    two_parents = TWO_LINKS.format(axis="").replace('<parent link="upper"/><child link="lower"/>',
+                                                    '<parent link="base"/><child link="upper"/>')
+    error = _refused(two_parents)
+    assert (error.key, error.reason) == ("joint[j2].child", "link 'upper' already has parent joint 'j1'")
