@@ -124,10 +124,3 @@ def pose_errors(T, T_goal):
     sz = (a00 * b01 + a10 * b11 + a20 * b21) - (a01 * b00 + a11 * b10 + a21 * b20)
     return (math.sqrt((ax - bx) ** 2 + (ay - by) ** 2 + (az - bz) ** 2),
             math.atan2(0.5 * math.sqrt(sx * sx + sy * sy + sz * sz), 0.5 * (trace - 1.0)))
-
-
-def rotation_angle(E):
-    """Angle (rad, [0, π]) of a rotation matrix E, precise near 0 and π."""
-    e = E.tolist()
-    sx, sy, sz = e[2][1] - e[1][2], e[0][2] - e[2][0], e[1][0] - e[0][1]
-    return math.atan2(0.5 * math.sqrt(sx * sx + sy * sy + sz * sz), 0.5 * (e[0][0] + e[1][1] + e[2][2] - 1.0))
