@@ -49,3 +49,10 @@ def robot_path():
 def station_robot_path(tmp_path):
     """The PUMA 560 with a non-identity station and tool rotation (robot_samples.S_B_T, N_T_T)."""
     return write_station_robot(tmp_path)
+
+
+@pytest.fixture(params=["modified", "standard", "urdf"])
+def odd(request):
+    """Each made-up chain of odd_chains.py in turn: modified DH, standard DH, URDF."""
+    from odd_chains import odd_dh, odd_urdf
+    return odd_urdf() if request.param == "urdf" else odd_dh(request.param)

@@ -30,10 +30,6 @@ from arm_kinematics.robot_description import description_from_dict
 TOL = 1e-12
 
 
-@pytest.fixture(params=["modified", "standard", "urdf"])
-def odd(request):
-    return odd_urdf() if request.param == "urdf" else odd_dh(request.param)
-
 
 def without_kernel(model):
     """The model as a build without the compiled chain sees it (what RobotModel.native caches)."""

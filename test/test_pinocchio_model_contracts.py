@@ -21,10 +21,6 @@ from arm_kinematics.pinocchio_model import (
 TOL = 1e-12
 
 
-@pytest.fixture(params=["modified", "standard", "urdf"])
-def odd(request):
-    return odd_urdf() if request.param == "urdf" else odd_dh(request.param)
-
 
 def counted(model):
     """Count the calls of model.check_configuration made by what is built afterwards."""

@@ -179,25 +179,22 @@ def test_fastest_lspb_via_end_segments_stay_within_the_velocity_limit():
 
 
 def _textbook_lspb_via(th, td, acc):
-    """Craig eq. 7.24–7.32 for one joint with its own |θ̈_k| at every via point k (acc (m,))."""
+    """Craig eq. 7.24–7.32 for one joint, |θ̈_k| per via point (acc (m,)); a via point whose
+    two slopes are equal has no blend (t_k = 0, θ̈_k = 0)."""
     m = len(th)
-    a, t, v = np.zeros(m), np.zeros(m), np.zeros(m - 1)
+    a, t, v = np.zeros(m), np.zeros(m), np.diff(th) / td
     a[0] = np.sign(th[1] - th[0]) * acc[0]
     t[0] = td[0] - np.sqrt(td[0]**2 - 2 * (th[1] - th[0]) / a[0])
     v[0] = (th[1] - th[0]) / (td[0] - 0.5 * t[0])
     a[-1] = np.sign(th[-2] - th[-1]) * acc[-1]
     t[-1] = td[-1] - np.sqrt(td[-1]**2 + 2 * (th[-1] - th[-2]) / a[-1])
     v[-1] = (th[-1] - th[-2]) / (td[-1] - 0.5 * t[-1])
-    for j in range(1, m - 2):
-        v[j] = (th[j + 1] - th[j]) / td[j]
     for k in range(1, m - 1):
         a[k] = np.sign(v[k] - v[k - 1]) * acc[k]
-        t[k] = (v[k] - v[k - 1]) / a[k]
-    # linear times: an end blend counts whole, an interior one half (eq. 7.26, 7.29, 7.32)
+        t[k] = (v[k] - v[k - 1]) / a[k] if a[k] else 0.0
     share = np.full(m, 0.5)
     share[[0, -1]] = 1.0
-    lin = td - share[:-1] * t[:-1] - share[1:] * t[1:]
-    return a, t, v, lin
+    return a, t, v, td - share[:-1] * t[:-1] - share[1:] * t[1:]
 
 
 def test_lspb_via_with_its_own_acceleration_at_every_via_point_and_joint():

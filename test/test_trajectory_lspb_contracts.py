@@ -4,28 +4,10 @@ checks, joints at rest and collinear via points, and the segment durations of th
 through via points against their closed forms (issue 14's mutation holes)."""
 import numpy as np
 import pytest
+from test_trajectory_lspb import _textbook_lspb_via
 
 from arm_control.trajectory.lspb import LSPB, LSPBVia, fastest_lspb, fastest_lspb_via, lspb_blend_time
 from arm_control.trajectory.records import TrajectoryError
-
-
-def _textbook_lspb_via(th, td, acc):
-    """Craig eq. 7.24–7.32 for one joint, |θ̈_k| per via point (acc (m,)); a via point whose
-    two slopes are equal has no blend (t_k = 0, θ̈_k = 0)."""
-    m = len(th)
-    a, t, v = np.zeros(m), np.zeros(m), np.diff(th) / td
-    a[0] = np.sign(th[1] - th[0]) * acc[0]
-    t[0] = td[0] - np.sqrt(td[0]**2 - 2 * (th[1] - th[0]) / a[0])
-    v[0] = (th[1] - th[0]) / (td[0] - 0.5 * t[0])
-    a[-1] = np.sign(th[-2] - th[-1]) * acc[-1]
-    t[-1] = td[-1] - np.sqrt(td[-1]**2 + 2 * (th[-1] - th[-2]) / a[-1])
-    v[-1] = (th[-1] - th[-2]) / (td[-1] - 0.5 * t[-1])
-    for k in range(1, m - 1):
-        a[k] = np.sign(v[k] - v[k - 1]) * acc[k]
-        t[k] = (v[k] - v[k - 1]) / a[k] if a[k] else 0.0
-    share = np.full(m, 0.5)
-    share[[0, -1]] = 1.0
-    return a, t, v, td - share[:-1] * t[:-1] - share[1:] * t[1:]
 
 
 @pytest.mark.parametrize("t_f", [0.0, -1.0, np.inf, np.nan])
