@@ -154,8 +154,9 @@ def test_a_urdf_with_a_doubtful_tensor_warns_once_with_its_findings():
     doubtful = 'ixx="0.0151074" ixy="0.0" ixz="0.0" iyy="0.133885835417" iyz="0.0" izz="0.133885835417"'
     assert doubtful in xml
     xml = xml.replace(doubtful, 'ixx="0.01" ixy="0.0" ixz="0.0" iyy="0.01" iyz="0.0" izz="0.1"')
-    with pytest.warns(RobotDataWarning) as caught:
+    with pytest.warns(Warning) as caught:     # also the URDF's defaulted acceleration/jerk limits
         load_robot(robot_description=xml)
+    assert any("no acceleration limit" in str(w.message) for w in caught)
     warned = [w.message for w in caught if isinstance(w.message, RobotDataWarning)]
     assert len(warned) == 1 and warned[0].source == "robot_description"
     (key, reason), = warned[0].findings
