@@ -9,12 +9,12 @@ import warnings
 
 import pytest
 import yaml
+from test_robot_description_errors import PLANAR_3R, rejected, write
 
 from arm_kinematics.model import RobotModel
 from arm_kinematics.robot_description import RobotDataWarning, RobotDescriptionError, load_description
 from arm_kinematics.robot_files import load_robot
 
-PLANAR_3R = os.path.join(os.path.dirname(__file__), os.pardir, "config", "robots", "planar_3r.yaml")
 with open(PLANAR_3R, encoding="utf-8") as _f:
     TREE = yaml.safe_load(_f)
 
@@ -44,15 +44,14 @@ def joint_with(path, value):
 
 
 def load(tmp_path, tree):
-    path = tmp_path / "robot.yaml"
-    path.write_text(yaml.safe_dump(tree, sort_keys=False), encoding="utf-8")
-    return str(path), load_description(str(path))
+    path = write(tmp_path, tree)
+    return path, load_description(path)
 
 
 def refusal(tmp_path, path, value):
-    with pytest.raises(RobotDescriptionError) as info:
-        load(tmp_path, joint_with(path, value))
-    return str(info.value), info.value
+    """The error of the file with that one field changed (the same by both loaders)."""
+    error = rejected(write(tmp_path, joint_with(path, value)))
+    return str(error), error
 
 
 def key_of(path):
@@ -125,8 +124,7 @@ def test_a_tensor_with_one_negative_principal_moment_is_refused(tmp_path):
 
 def test_strict_turns_a_doubt_into_an_error_that_says_so(tmp_path):
     breaking = [0.1, 0.1, 1.0, 0.0, 0.0, 0.0]            # I1 + I2 < I3
-    path = str(tmp_path / "robot.yaml")
-    (tmp_path / "robot.yaml").write_text(yaml.safe_dump(joint_with(("inertial", "inertia"), breaking)))
+    path = write(tmp_path, joint_with(("inertial", "inertia"), breaking))
     with pytest.raises(RobotDescriptionError) as info:
         load_description(path, strict=True)
     assert str(info.value).endswith("break the triangle inequality I1 + I2 >= I3 (strict)")
@@ -140,11 +138,8 @@ def test_strict_turns_a_doubt_into_an_error_that_says_so(tmp_path):
 def test_a_bad_station_is_named(tmp_path):
     tree = copy.deepcopy(TREE)
     tree["station"] = {"xyz": [0.0, 0.0]}
-    path = tmp_path / "robot.yaml"
-    path.write_text(yaml.safe_dump(tree, sort_keys=False))
-    with pytest.raises(RobotDescriptionError) as info:
-        load_description(str(path))
-    assert str(info.value) == f"{path}: station.xyz: must be a list of 3 numbers, got [0.0, 0.0]"
+    path = write(tmp_path, tree)
+    assert str(rejected(path)) == f"{path}: station.xyz: must be a list of 3 numbers, got [0.0, 0.0]"
 
 
 def test_a_urdf_with_a_doubtful_tensor_warns_once_with_its_findings():
