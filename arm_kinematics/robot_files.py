@@ -17,7 +17,7 @@ import os
 import pathlib
 import sys
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from arm_kinematics.joint_limits import complete_limits
 from arm_kinematics.model import RobotModel
@@ -88,8 +88,13 @@ def _is_xml(text):
 class LoadedRobot:
     model: RobotModel
     urdf: str            # the URDF the model was read from, or to_urdf() of a YAML model
-    notes: list          # warnings: data loaded as given, limits defaulted (empty = clean)
-    caught: list = field(default_factory=list)   # the same notes as Warning objects (with .findings)
+    caught: list         # the Warning objects: data loaded as given (RobotDataWarning, with its
+                         # .findings), limits defaulted (UserWarning); empty = clean
+
+    @property
+    def notes(self):
+        """The warnings' texts, one per warning."""
+        return [str(w) for w in self.caught]
 
 
 def load_robot_source(robot=DEFAULT_ROBOT, robot_description="", base_link="", tip_link="",
@@ -121,8 +126,7 @@ def load_robot_source(robot=DEFAULT_ROBOT, robot_description="", base_link="", t
 
 
 def _loaded(model, urdf, caught, notes):
-    raised = [w.message for w in caught] + [UserWarning(note) for note in notes]
-    return LoadedRobot(model, urdf, [str(w) for w in raised], raised)
+    return LoadedRobot(model, urdf, [w.message for w in caught] + [UserWarning(note) for note in notes])
 
 
 def _model_from_urdf(xml, source, base_link, tip_link, joint_limits):
