@@ -29,7 +29,7 @@ from collections import Counter, defaultdict
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-PYTHON = Path("/work/main/.venv-mutate/bin/python")   # numpy, pinocchio, pytest; no arm_suite installed
+PYTHON = ROOT / ".venv-mutate" / "bin" / "python"   # numpy, pinocchio, pytest; no arm_suite installed
 WORK = ROOT / "build" / "mutate" / "native"
 SCRATCH = WORK / "tree"
 NATIVE = "arm_kinematics/_native"
