@@ -86,8 +86,9 @@ def test_computed_torque_is_M_times_servo_plus_V_plus_G():
         ref = JointReference(q + rng.uniform(-0.01, 0.01, 6), rng.uniform(-1, 1, 6), rng.uniform(-1, 1, 6))
         out = ct.compute(MeasuredState(q, qd), ref, 0.001)
         servo = ref.qdd + gains.kv * (ref.qd - qd) + gains.kp * (ref.q - q)
-        M = mass_matrix(puma, q) + np.diag(armature_inertias(puma))
-        expected = (M @ servo + inverse_dynamics(puma, q, qd, np.zeros(6)) + joint_damping(puma) * qd
+        q_mid = q + qd * 0.0005          # α, β at the middle of the 1 ms the effort is held for
+        M = mass_matrix(puma, q_mid) + np.diag(armature_inertias(puma))
+        expected = (M @ servo + inverse_dynamics(puma, q_mid, qd, np.zeros(6)) + joint_damping(puma) * qd
                     + coulomb * np.tanh(ref.qd / 0.01))
         expected = np.clip(expected, -puma.effort_limits, puma.effort_limits)
         np.testing.assert_allclose(out.tau, expected, rtol=1e-9, atol=1e-9)

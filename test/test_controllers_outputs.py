@@ -65,7 +65,7 @@ def test_actuators_false_leaves_the_drives_out_of_the_laws():
     servo = gains.kv * (0.0 - state.qd) + gains.kp * (Q0 - state.q)
     bare = ComputedTorqueController(puma, gains, actuators=False).compute(state, reference, DT)
     limits = np.array(puma.effort_limits)
-    rigid = inverse_dynamics(puma, state.q, state.qd, servo)
+    rigid = inverse_dynamics(puma, state.q + state.qd * DT / 2, state.qd, servo)   # mid-hold (joint.py)
     np.testing.assert_allclose(bare.tau, np.clip(rigid, -limits, limits), atol=1e-9)
     full = ComputedTorqueController(puma, gains).compute(state, reference, DT)
     assert np.abs(full.tau - bare.tau).max() > 1e-3

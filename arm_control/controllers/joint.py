@@ -5,11 +5,17 @@ Both servo the joint error e = θ_d − θ, ė = θ̇_d − θ̇. The integral �
 wind-up: it is clamped to ±integral_limit, and it stops growing on a joint whose effort was
 clamped at its limit in the previous cycle while the error still pushes that way (conditional
 integration).
+
+Computed torque runs its servo on the sampled loop's terms (arm_control.controllers.sampling):
+its gains are the nominal ones while the states come fast enough, and are scaled down as
+(s K_v, s² K_p, s³ K_i) when the state interval grows, so that a late state cannot make the loop
+unstable (docs/controllers.md, "The servo as a sampled loop").
 """
 import numpy as np
 
 from arm_control.controllers.base import Controller, finite_vector, finite_vectors
 from arm_control.controllers.records import ControlOutput, JointReference
+from arm_control.controllers.sampling import ServoSchedule
 
 
 class JointServo(Controller):
@@ -22,8 +28,11 @@ class JointServo(Controller):
 
     def set_gains(self, gains):
         super().set_gains(gains)
-        self._bounded = bool(np.isfinite(self.gains.integral_limit).any())
-        self._integrating = bool(self.gains.ki.any())
+        g = self.gains
+        self._bounded = bool(np.isfinite(g.integral_limit).any())
+        self._integrating = bool(g.ki.any())
+        # the gains the law uses this cycle (computed torque scales them with the state interval)
+        self.kp, self.kv, self.ki, self.integral_limit = g.kp, g.kv, g.ki, g.integral_limit
 
     def hold(self, state):
         return JointReference.hold(state.q)
@@ -44,7 +53,6 @@ class JointServo(Controller):
 
     def integrate(self, e, dt):
         """∫e dt with the clamp and the conditional integration (see the module docstring)."""
-        gains = self.gains
         if not self._integrating:
             return self.integral
         step = e * dt
@@ -52,8 +60,8 @@ class JointServo(Controller):
             step *= ~self._saturated | (e * self._tau_raw <= 0.0)
         self.integral += step
         if self._bounded:
-            np.minimum(self.integral, gains.integral_limit, out=self.integral)
-            np.maximum(self.integral, -gains.integral_limit, out=self.integral)
+            np.minimum(self.integral, self.integral_limit, out=self.integral)
+            np.maximum(self.integral, -self.integral_limit, out=self.integral)
         return self.integral
 
     def finish(self, tau_raw, e, ed):
@@ -64,7 +72,7 @@ class JointServo(Controller):
     def reset(self, state, tau=None):
         reference = super().reset(state)
         self._saturated = np.zeros(self.n, dtype=bool)
-        ki = self.gains.ki
+        ki = self.ki
         if tau is not None and ki.any() and (q := finite_vector(state.q, self.n)) is not None \
                 and (qd := finite_vector(state.qd, self.n)) is not None \
                 and (tau := finite_vector(tau, self.n)) is not None:
@@ -72,8 +80,8 @@ class JointServo(Controller):
             tau_zero = self._law(q, qd, q, zeros, zeros, zeros)             # the output with ∫e = 0
             per_unit = self._integral_gain(q)                               # ∂τ/∂(∫e)
             preset = np.linalg.solve(per_unit, tau - tau_zero)
-            self.integral = np.clip(np.where(ki > 0.0, preset, 0.0), -self.gains.integral_limit,
-                                    self.gains.integral_limit)
+            self.integral = np.clip(np.where(ki > 0.0, preset, 0.0), -self.integral_limit,
+                                    self.integral_limit)
         return reference
 
     def _compute(self, q, qd, state, reference, dt):
@@ -103,11 +111,10 @@ class JointPDController(JointServo):
     mode = "joint_pd"
 
     def _law(self, q, qd, q_d, qd_d, qdd_d, integral):
-        g = self.gains
-        return g.kp * (q_d - q) + g.kv * (qd_d - qd) + g.ki * integral + self.model.gravity(q)
+        return self.kp * (q_d - q) + self.kv * (qd_d - qd) + self.ki * integral + self.model.gravity(q)
 
     def _integral_gain(self, q):
-        return np.diag(np.where(self.gains.ki > 0.0, self.gains.ki, 1.0))
+        return np.diag(np.where(self.ki > 0.0, self.ki, 1.0))
 
 
 class ComputedTorqueController(JointServo):
@@ -116,14 +123,52 @@ class ComputedTorqueController(JointServo):
     ë + K_v ė + K_p e + K_i ∫e = 0, independently of the others and of the configuration.
 
     The model is the robot file's (pass ``scaled_model(model, 1.1)`` for a 10 % mass error).
+
+    The gains are the nominal servo; each cycle's dt (the state interval) feeds a
+    :class:`ServoSchedule`, whose scale s ≤ 1 per joint gives the gains used: s K_v, s² K_p, s³ K_i,
+    and integral_limit / s³ with ∫e rescaled by (s_old / s)³ when s changes, so the integral's
+    action K_i ∫e and its authority K_i · integral_limit stay what they were (no bump).
+    ``bandwidth_scale`` is the current s.
+
+    The model terms α, β are evaluated at the middle of the period the effort will be held for,
+    θ + θ̇ dt/2 (dt: the last state interval), not at its start: over a long hold the arm moves,
+    and gravity's change along the way (∂G/∂θ θ̇ dt, the Panda's wrist 90 1/s² × 0.02 rad
+    at 70 ms) would otherwise lag the arm's motion. At rest this is the plain law.
     """
 
     mode = "computed_torque"
 
-    def _law(self, q, qd, q_d, qd_d, qdd_d, integral):
+    def set_gains(self, gains):
+        previous = getattr(self, "schedule", None)
+        super().set_gains(gains)
         g = self.gains
-        servo = qdd_d + g.kv * (qd_d - qd) + g.kp * (q_d - q) + g.ki * integral
-        return self.model.inverse_dynamics(q, qd, servo, qd_d)
+        self.schedule = ServoSchedule(g.kp, g.kv, g.ki)
+        self.bandwidth_scale = np.ones(self.n)
+        if previous is not None and previous.interval is not None:   # the link's timing stays
+            self.schedule.interval = previous.interval
+            self._apply_scale(self.schedule.update(previous.interval))
+
+    def _apply_scale(self, scale):
+        if np.array_equal(scale, self.bandwidth_scale):
+            return
+        if self._integrating and hasattr(self, "integral"):
+            self.integral *= (self.bandwidth_scale / scale) ** 3
+        self.bandwidth_scale = scale.copy()
+        g = self.gains
+        cube = scale ** 3
+        self.kp, self.kv, self.ki = g.kp * scale * scale, g.kv * scale, g.ki * cube
+        self.integral_limit = g.integral_limit / cube
+
+    def _compute(self, q, qd, state, reference, dt):
+        self._apply_scale(self.schedule.update(dt, getattr(state, "latency", 0.0) or 0.0))
+        self._lead = 0.5 * dt
+        return super()._compute(q, qd, state, reference, dt)
+
+    _lead = 0.0      # s: half the state interval (the middle of the hold)
+
+    def _law(self, q, qd, q_d, qd_d, qdd_d, integral):
+        servo = qdd_d + self.kv * (qd_d - qd) + self.kp * (q_d - q) + self.ki * integral
+        return self.model.inverse_dynamics(q + qd * self._lead, qd, servo, qd_d)
 
     def _integral_gain(self, q):
-        return self.model.mass_matrix(q) @ np.diag(np.where(self.gains.ki > 0.0, self.gains.ki, 1.0))
+        return self.model.mass_matrix(q) @ np.diag(np.where(self.ki > 0.0, self.ki, 1.0))

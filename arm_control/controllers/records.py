@@ -26,12 +26,16 @@ def _vector(value, size, name):
 
 @dataclass
 class MeasuredState:
-    """What the controller sees each cycle: joint positions and rates, and (force modes) the
-    wrench [f; n] the tool exerts on the environment, in {T} (None: no sensor)."""
+    """What the controller sees each cycle: joint positions and rates, (force modes) the
+    wrench [f; n] the tool exerts on the environment, in {T} (None: no sensor), and the state's
+    latency (s): how old it is when the controller computes on it (receive time − stamp, on the
+    same clock; 0 = unknown or none, e.g. lockstep). Computed torque keeps its loop stable for
+    that delay too (arm_control.controllers.sampling)."""
 
     q: np.ndarray
     qd: np.ndarray
     wrench_T: np.ndarray = None
+    latency: float = 0.0
 
 
 @dataclass

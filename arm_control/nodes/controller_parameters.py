@@ -19,10 +19,17 @@ GAIN_PARAMETERS = {
                  ("kv", "N·m·s/rad | N·s/m", [40.0], "PD(+I) derivative gain per joint"),
                  ("ki", "N·m/(rad·s) | N/(m·s)", [0.0], "PD(+I) integral gain per joint"),
                  ("integral_limit", "rad·s | m·s", [math.inf], "bound on |∫e| per joint")],
-    "computed_torque": [("kp", "1/s²", [2700.0], "servo K_p of θ̈* = θ̈_d + K_v ė + K_p e + K_i ∫e (F46)"),
-                        ("kv", "1/s", [90.0], "servo K_v (F46); critically damped: K_v = 2 √K_p"),
-                        ("ki", "1/s³", [27000.0], "servo K_i against constant disturbances (F47)"),
-                        ("integral_limit", "rad·s | m·s", [0.05], "bound on |∫e| per joint")],
+    # A triple pole at −ω, ω = 30 rad/s (ComputedTorqueGains.from_bandwidth(30, integral=True)):
+    # K_v = 3ω, K_p = 3ω², K_i = ω³. Nominal gains: scaled down as (s K_v, s² K_p, s³ K_i) when the
+    # states come too slowly or too late for them (controllers/sampling.py, docs/controllers.md).
+    "computed_torque": [("kp", "1/s²", [2700.0], "nominal servo K_p of θ̈* = θ̈_d + K_v ė + K_p e + "
+                         "K_i ∫e (F46); default 3ω², ω = 30 rad/s"),
+                        ("kv", "1/s", [90.0], "nominal servo K_v (F46); default 3ω (triple pole at −ω "
+                         "with K_p = 3ω², K_i = ω³); scaled down with the state interval and latency"),
+                        ("ki", "1/s³", [27000.0], "nominal servo K_i against constant disturbances "
+                         "(F47); default ω³"),
+                        ("integral_limit", "rad·s | m·s", [0.05], "bound on |∫e| per joint at the "
+                         "nominal gains (K_i · limit, the integral's authority, is kept when scaled)")],
     "cartesian": [("kp", "1/s²", [400.0], "Cartesian servo K_p per axis of {B} (F56)"),
                   ("kv", "1/s", [40.0], "Cartesian servo K_v per axis of {B} (F56)")],
     "compliance": [("stiffness", "N/m ×3, N·m/rad ×3", [2000.0, 2000.0, 2000.0, 100.0, 100.0, 100.0],
