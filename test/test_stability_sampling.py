@@ -158,7 +158,8 @@ def test_latency_is_covered_whatever_the_period():
 def arm_at_rest(robot, scheduled, delay, seconds=4.0, seed=3):
     """A third-party arm in DynamicJointSimulator (the driver's physics) under computed torque
     with the default gains, the state interval drawn from 25–70 ms (what a loaded 2-core
-    machine gave the full suite) and each effort applied `delay` intervals late, started 1 mrad
+    machine gave the full suite) and each effort applied `delay` intervals late (the state's
+    latency says so: delay × 50 ms, the mean interval), started 1 mrad
     off its hold pose → (max |q̇|, max |q − q_hold| at the end)."""
     import warnings
 
@@ -192,7 +193,7 @@ def arm_at_rest(robot, scheduled, delay, seconds=4.0, seed=3):
 
 
 @pytest.mark.parametrize("robot", ["PANDA", "UR5"])
-@pytest.mark.parametrize("delay", [0, 1])
+@pytest.mark.parametrize("delay", [0, 1, 3])
 def test_third_party_arm_holds_at_slow_late_states_only_when_scheduled(robot, delay):
     max_qd, off = arm_at_rest(robot, True, delay)
     assert max_qd < 0.3 and off < 0.01, (max_qd, off)        # the 1 mrad start decays

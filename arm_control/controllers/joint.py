@@ -130,10 +130,12 @@ class ComputedTorqueController(JointServo):
     action K_i ∫e and its authority K_i · integral_limit stay what they were (no bump).
     ``bandwidth_scale`` is the current s.
 
-    The model terms α, β are evaluated at the middle of the period the effort will be held for,
-    θ + θ̇ dt/2 (dt: the last state interval), not at its start: over a long hold the arm moves,
-    and gravity's change along the way (∂G/∂θ θ̇ dt, the Panda's wrist 90 1/s² × 0.02 rad
-    at 70 ms) would otherwise lag the arm's motion. At rest this is the plain law.
+    The model terms α, β are evaluated where the arm will be in the middle of the hold this
+    effort gets, θ + θ̇ (L + dt/2) (L: the state's latency, dt: the last state interval), not
+    where it was: over a long or late hold the arm moves, and gravity compensation computed at
+    the old pose is off by ∂G/∂θ θ̇ (L + dt/2), a negative damping where gravity pulls the arm
+    away (an anti-spring: −37 1/s² at the Panda's default pose), which the scaled-down servo
+    could not outweigh. At rest this is the plain law.
     """
 
     mode = "computed_torque"
@@ -160,11 +162,12 @@ class ComputedTorqueController(JointServo):
         self.integral_limit = g.integral_limit / cube
 
     def _compute(self, q, qd, state, reference, dt):
-        self._apply_scale(self.schedule.update(dt, getattr(state, "latency", 0.0) or 0.0))
-        self._lead = 0.5 * dt
+        latency = getattr(state, "latency", 0.0) or 0.0
+        self._apply_scale(self.schedule.update(dt, latency))
+        self._lead = latency + 0.5 * dt if 0.0 < latency < 1.0 else 0.5 * dt
         return super()._compute(q, qd, state, reference, dt)
 
-    _lead = 0.0      # s: half the state interval (the middle of the hold)
+    _lead = 0.0      # s from the state to the middle of the hold its effort gets
 
     def _law(self, q, qd, q_d, qd_d, qdd_d, integral):
         servo = qdd_d + self.kv * (qd_d - qd) + self.kp * (q_d - q) + self.ki * integral
