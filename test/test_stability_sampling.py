@@ -199,3 +199,17 @@ def test_third_party_arm_holds_at_slow_late_states_only_when_scheduled(robot, de
     assert max_qd < 0.3 and off < 0.01, (max_qd, off)        # the 1 mrad start decays
     fixed_qd, fixed_off = arm_at_rest(robot, False, delay)
     assert fixed_qd > 10.0 * max_qd, (fixed_qd, fixed_off)    # the nominal gains: unstable
+
+
+def test_new_gains_keep_the_measured_interval():
+    model = __import__("arm_kinematics").RobotModel.from_yaml(ROBOTS / "puma560.yaml")
+    ct = ComputedTorqueController(model, ComputedTorqueGains(KP, KV, KI, 0.05))
+    state = MeasuredState(np.zeros(6), np.zeros(6))
+    reference = JointReference(np.full(6, 1e-4), np.zeros(6), np.zeros(6))
+    ct.reset(state)
+    ct.compute(state, reference, 0.04)                          # 25 Hz: scaled
+    action = ct.ki * ct.integral
+    ct.set_gains(ComputedTorqueGains(KP, KV, KI, 0.05))         # the same gains again
+    np.testing.assert_allclose(ct.bandwidth_scale, ct.schedule.safe_period / 0.04)
+    np.testing.assert_allclose(ct.kv, KV * ct.bandwidth_scale)
+    np.testing.assert_allclose(ct.ki * ct.integral, action, rtol=1e-12)

@@ -145,13 +145,15 @@ class ComputedTorqueController(JointServo):
         super().set_gains(gains)
         g = self.gains
         self.schedule = ServoSchedule(g.kp, g.kv, g.ki)
-        self.bandwidth_scale = np.ones(self.n)
-        if previous is not None and previous.interval is not None:   # the link's timing stays
-            self.schedule.interval = previous.interval
-            self._apply_scale(self.schedule.update(previous.interval))
+        if previous is None or previous.interval is None:
+            self.bandwidth_scale = np.ones(self.n)
+            return
+        # the link's timing stays; ∫e goes from the old scale to the new one
+        self.schedule.interval = previous.interval
+        self._apply_scale(self.schedule.update(previous.interval), changed_gains=True)
 
-    def _apply_scale(self, scale):
-        if np.array_equal(scale, self.bandwidth_scale):
+    def _apply_scale(self, scale, changed_gains=False):
+        if not changed_gains and np.array_equal(scale, self.bandwidth_scale):
             return
         if self._integrating and hasattr(self, "integral"):
             self.integral *= (self.bandwidth_scale / scale) ** 3
