@@ -138,8 +138,13 @@ def test_station_and_turned_tool_in_poses_and_compute_fk(ros, station_robot_path
     ros.wait_for_subscriber(states)
     ros.spin_until(lambda: tool_poses.get_publisher_count() > 0, 20.0, "the /tool_pose publisher")
     q = np.array([0.4, -0.9, 0.3, 0.6, -0.8, 1.2])
-    states.publish(JointState(name=model.joint_names, position=q.tolist()))
-    ros.spin_until(lambda: poses, 20.0, "/tool_pose")
+    state = JointState(name=model.joint_names, position=q.tolist())
+    state.header.stamp.sec = 77
+    # Re-sent until its /tool_pose comes back (by stamp): a state published while fk_publisher's
+    # reader has not matched this writer yet is lost, and at load 4 that window is long.
+    ros.spin_until(lambda: any(p.header.stamp.sec == 77 for p in poses) or states.publish(state), 20.0,
+                   "/tool_pose of the published state")
+    poses = [p for p in poses if p.header.stamp.sec == 77]
     B_W_T = model.fk(q, "wrist")
     np.testing.assert_allclose(transform_from_pose(poses[-1].pose), B_W_T @ N_T_T, rtol=0, atol=1e-12)
 
@@ -152,6 +157,88 @@ def test_station_and_turned_tool_in_poses_and_compute_fk(ros, station_robot_path
     for name, pose, T in zip(request.fk_link_names, r.pose_stamped, expected, strict=True):
         assert pose.header.frame_id == "station"
         np.testing.assert_allclose(transform_from_pose(pose.pose), T, rtol=0, atol=1e-12, err_msg=name)
+
+
+def test_station_with_a_jacobian_is_refused_and_the_node_lives(ros, puma):
+    """Issue 22: compute_jacobian for the station frame killed fk_publisher (the Jacobian's
+    ValueError escaped the service). {S} is fixed to the base: it has no Jacobian to give."""
+    path, model = puma
+    proc = ros.start("fk_publisher", {"robot": path})
+    client = ros.node.create_client(ComputeFK, "/compute_fk")
+    q = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6])
+    state = JointState(name=model.joint_names, position=q.tolist())
+    for frame_id in ("", "station", "link_2"):
+        r = ros.call(client, ComputeFK.Request(robot_state=state, fk_link_names=["tool", "station"],
+                                               frame_id=frame_id, compute_jacobian=True))
+        assert r.error_code.val == ErrorCode.INVALID_LINK_NAME, r.message
+        assert r.message.startswith("fk_link_names[1]: 'station'") and "compute_jacobian" in r.message
+        assert not r.pose_stamped and not r.jacobians, "nothing half-answered"
+    r = ros.call(client, ComputeFK.Request(robot_state=state, fk_link_names=["station", "tool"]))
+    assert r.error_code.val == ErrorCode.SUCCESS, "without a Jacobian the station pose is answered"
+    np.testing.assert_allclose(transform_from_pose(r.pose_stamped[0].pose), model.B_S_T, atol=1e-12)
+    r = ros.call(client, ComputeFK.Request(robot_state=state, frame_id="station", compute_jacobian=True))
+    assert r.error_code.val == ErrorCode.SUCCESS and proc.alive(), r.message
+    np.testing.assert_allclose(np.reshape(r.jacobians, (6, model.n)),
+                               model.jacobian(q, frame="station", tip="tool"), atol=1e-12)
+
+
+def test_publish_link_poses_set_at_run_time_acts(ros, puma):
+    """A run-time parameter change acts (it used to be read once at start-up and then ignored):
+    with publish_link_poses false a joint state gives /tf but no /link_poses; set back to true,
+    the next one gives both. /link_poses is one writer: had the first state produced one, it
+    would have arrived before the second's."""
+    from service_probes import get_parameters, set_parameters, value_of
+    from tf2_msgs.msg import TFMessage
+    path, model = puma
+    ros.start("fk_publisher", {"robot": path})
+    links, tf = [], []
+    ros.node.create_subscription(PoseArray, "/link_poses", links.append, RELIABLE)
+    ros.node.create_subscription(TFMessage, "/tf", tf.append, RELIABLE)
+    states = ros.node.create_publisher(JointState, "/joint_states", RELIABLE)
+    ros.wait_for_subscriber(states)
+
+    def publish_until(stamp_sec, received, what):
+        state = JointState(name=model.joint_names, position=[0.1 * stamp_sec] * 6)
+        state.header.stamp.sec = stamp_sec
+        ros.spin_until(lambda: any(stamps_sec(m) == stamp_sec for m in received) or states.publish(state),
+                       20.0, what)
+
+    def set_link_poses(value):
+        result, = set_parameters(ros, "forward_kinematics", {"publish_link_poses": value_of("bool", value)})
+        assert result.successful, result.reason
+        read_back = get_parameters(ros, "forward_kinematics", ["publish_link_poses"])
+        assert read_back["publish_link_poses"] is value
+
+    set_link_poses(False)
+    publish_until(1, tf, "/tf of the first state")
+    set_link_poses(True)
+    publish_until(2, links, "/link_poses of the second state")
+    assert not any(stamps_sec(m) == 1 for m in links), "publish_link_poses false still published"
+
+
+def stamps_sec(msg):
+    header = msg.transforms[0].header if hasattr(msg, "transforms") else msg.header
+    return header.stamp.sec
+
+
+def test_pose_from_transform_is_the_textbook_quaternion():
+    """conversions.pose_from_transform (plain floats, no input check: fk_publisher's hot path)
+    equals quaternions.quaternion_wxyz_from_matrix, also near 180° turns where Shepperd's
+    method switches branches."""
+    from arm_kinematics.nodes.conversions import pose_from_transform
+    from arm_kinematics.quaternions import matrix_from_quaternion_wxyz, quaternion_wxyz_from_matrix
+    rng = np.random.default_rng(7)
+    for k in range(3000):
+        q_wxyz = rng.normal(size=4)
+        q_wxyz[:k % 4] *= 1e-9 if k % 3 == 0 else 1.0      # near-π turns about every axis
+        q_wxyz /= np.linalg.norm(q_wxyz)
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = matrix_from_quaternion_wxyz(q_wxyz), rng.normal(size=3)
+        pose = pose_from_transform(T)
+        o = pose.orientation
+        np.testing.assert_allclose([o.w, o.x, o.y, o.z], quaternion_wxyz_from_matrix(T[:3, :3]),
+                                   rtol=0, atol=1e-15)
+        assert [pose.position.x, pose.position.y, pose.position.z] == T[:3, 3].tolist()
 
 
 def test_transform_from_pose_is_the_quaternion_formula_and_names_bad_fields():

@@ -5,20 +5,39 @@ import numpy as np
 from geometry_msgs.msg import Pose, Twist, Wrench
 from sensor_msgs.msg import JointState
 
-from arm_kinematics.quaternions import quaternion_wxyz_from_matrix
-
 
 class PoseError(ValueError):
     """A pose message that does not describe a rigid transform; the message names the field."""
 
 
 def pose_from_transform(T):
-    """geometry_msgs/Pose of a 4×4 transform."""
-    w, x, y, z = quaternion_wxyz_from_matrix(T[:3, :3])
+    """geometry_msgs/Pose of a 4×4 transform (whose rotation part is a rotation: ours, from FK).
+
+    The quaternion is quaternions.quaternion_wxyz_from_matrix's (Shepperd's method, η ≥ 0) in
+    plain floats and without its input check: on every /joint_states fk_publisher converts one
+    pose per link and per moving joint, and the numpy version's checks cost ~40 µs a pose.
+    """
+    (r11, r12, r13, px), (r21, r22, r23, py), (r31, r32, r33, pz) = T[:3].tolist()
+    s0, s1, s2, s3 = (1.0 + r11 + r22 + r33, 1.0 + r11 - r22 - r33, 1.0 - r11 + r22 - r33,
+                      1.0 - r11 - r22 + r33)
+    largest = max(s0, s1, s2, s3)
+    root = math.sqrt(largest)           # = 2 |component|, at least 1
+    d = 0.5 / root
+    if largest == s0:
+        w, x, y, z = 0.5 * root, (r32 - r23) * d, (r13 - r31) * d, (r21 - r12) * d
+    elif largest == s1:
+        w, x, y, z = (r32 - r23) * d, 0.5 * root, (r12 + r21) * d, (r13 + r31) * d
+    elif largest == s2:
+        w, x, y, z = (r13 - r31) * d, (r12 + r21) * d, 0.5 * root, (r23 + r32) * d
+    else:
+        w, x, y, z = (r21 - r12) * d, (r13 + r31) * d, (r23 + r32) * d, 0.5 * root
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
+    if w < 0.0:
+        norm = -norm
     pose = Pose()
-    pose.position.x, pose.position.y, pose.position.z = (float(v) for v in T[:3, 3])
-    pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = (
-        float(x), float(y), float(z), float(w))
+    p, o = pose.position, pose.orientation
+    p.x, p.y, p.z = px, py, pz
+    o.x, o.y, o.z, o.w = x / norm, y / norm, z / norm, w / norm
     return pose
 
 

@@ -23,6 +23,7 @@ from arm_kinematics.nodes.conversions import (
     pose_from_xyz_quat_xyzw,
     twist_from_vector,
 )
+from arm_kinematics.nodes.live_parameters import follow_parameters
 from arm_kinematics.nodes.ros_common import (
     LATCHED,
     RELIABLE_PUBLISHER,
@@ -53,6 +54,7 @@ class ForwardKinematics(Node):
         self.model = declare_robot(self)     # also sets self.robot_urdf
         self.backend = KinematicsBackend(self.model)    # Pinocchio: the fast single-call path
         self.publish_link_poses = declare_parameters(self, PARAMETERS).publish_link_poses
+        self.frame_names = frozenset(self.model.frame_names)
         self.pose_pub = self.create_publisher(PoseStamped, "/tool_pose", RELIABLE_PUBLISHER)
         self.twist_pub = self.create_publisher(TwistStamped, "/tool_twist", RELIABLE_PUBLISHER)
         self.links_pub = self.create_publisher(PoseArray, "/link_poses", RELIABLE_PUBLISHER)
@@ -67,8 +69,12 @@ class ForwardKinematics(Node):
         self.latest_q = None
         subscribe_joint_states(self, self.model, self.on_joint_state)
         self.create_service(ComputeFK, "/compute_fk", self.on_compute_fk)
+        follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS):], self.on_parameters)
         self.get_logger().info(f"{self.model.name}: publishing /tf, /tf_static, /tool_pose, /tool_twist, "
                                "/link_poses")
+
+    def on_parameters(self, values):
+        self.publish_link_poses = values["publish_link_poses"]
 
     # ---- topics -------------------------------------------------------------------------
     def on_joint_state(self, msg, q, qd):
@@ -112,25 +118,37 @@ class ForwardKinematics(Node):
             return fail(ErrorCode.INVALID_ROBOT_STATE,
                         "robot_state is empty and no /joint_states has been received yet")
         names = list(request.fk_link_names) or ["tool"]
+        frame_id = request.frame_id or "base"
+        for k, name in enumerate(names):      # every name checked before any work is done
+            if name not in self.frame_names:
+                return fail(ErrorCode.INVALID_LINK_NAME, f"fk_link_names[{k}]: unknown frame {name!r} "
+                            f"(known: {', '.join(self.model.frame_names)})")
+            if request.compute_jacobian and name == "station":
+                # {S} is fixed to the base, not to a link: no joint moves it, so it has no
+                # Jacobian of its own (its twist is zero whatever q̇ is)
+                return fail(ErrorCode.INVALID_LINK_NAME,
+                            f"fk_link_names[{k}]: 'station' is not attached to a link and has no "
+                            "Jacobian; ask for it with compute_jacobian false, or for a link frame")
+        if frame_id not in self.frame_names:
+            return fail(ErrorCode.FRAME_TRANSFORM_FAILURE, f"frame_id: unknown frame {frame_id!r} "
+                        f"(known: {', '.join(self.model.frame_names)})")
         frames = self.model.link_frames(q)
-        try:
-            B_F_T = self.model.frame_transform(frames, request.frame_id or "base")
-        except KeyError as e:
-            return fail(ErrorCode.FRAME_TRANSFORM_FAILURE, f"frame_id: {e.args[0]}")
-        F_B_T = inverse_transform(B_F_T)
+        F_B_T = (None if self.model.is_base_frame(frame_id)
+                 else inverse_transform(self.model.frame_transform(frames, frame_id)))
+        stamp = self.get_clock().now().to_msg()
+        header_frame = request.frame_id or self.model.base_frame
         poses, jacobians = [], []
         for name in names:
-            try:
-                B_X_T = self.model.frame_transform(frames, name)
-            except KeyError as e:
-                return fail(ErrorCode.INVALID_LINK_NAME, f"fk_link_names: {e.args[0]}")
             pose = PoseStamped()
-            pose.header.stamp = self.get_clock().now().to_msg()
-            pose.header.frame_id = request.frame_id or self.model.base_frame
-            pose.pose = pose_from_transform(F_B_T @ B_X_T)
+            pose.header.stamp, pose.header.frame_id = stamp, header_frame
+            B_X_T = self.model.frame_transform(frames, name)
+            pose.pose = pose_from_transform(B_X_T if F_B_T is None else F_B_T @ B_X_T)
             poses.append(pose)
             if request.compute_jacobian:
-                jacobians.append(self.model.jacobian(q, frame=request.frame_id or "base", tip=name))
+                try:
+                    jacobians.append(self.model.jacobian(q, frame=frame_id, tip=name))
+                except ValueError as e:     # names were checked above: a model that refuses still
+                    return fail(ErrorCode.INVALID_LINK_NAME, f"fk_link_names: {name!r}: {e}")
         response.pose_stamped = poses
         response.fk_link_names = names
         if jacobians:
