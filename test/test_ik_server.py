@@ -132,3 +132,49 @@ def test_error_codes(ros, ik):
         assert r.error_code.val == ErrorCode.GOAL_STATE_INVALID and "orientation" in r.message
     r = ros.call(client, goal_request(T, solver="magic"))
     assert r.error_code.val == ErrorCode.INVALID_REQUEST and "solver" in r.message
+
+
+def test_a_request_timeout_is_capped_by_max_timeout(ros, robot_path):
+    """Issue 22: a request's timeout had no cap; one unreachable numeric goal held the server for
+    its whole budget (3-4 s) while other callers waited. Now max_timeout cuts it, and says so."""
+    from service_probes import get_parameters, set_parameters, value_of
+    path = robot_path("puma560")
+    proc = ros.start("ik_server", {"robot": path, "max_timeout": 0.1})
+    model = RobotModel.from_yaml(path)
+    client = ros.node.create_client(ComputeIK, "/compute_ik")
+    near = model.fk(np.zeros(6))
+    near[:3, 3] = [0.885, 0.0, 0.0]      # inside the reach ball, beyond the reach: searched to the end
+    r = ros.call(client, goal_request(near, solver="numeric", timeout=Duration(sec=5, nanosec=0)))
+    assert r.error_code.val == ErrorCode.TIMED_OUT, r.message
+    assert "timeout: 5 s capped to max_timeout 0.1 s" in r.message
+    assert r.solve_time < 1.0, f"searched {r.solve_time:.3f} s of a 0.1 s cap"
+    print(f"unreachable numeric goal, timeout 5 s, max_timeout 0.1 s: answered after {r.solve_time:.3f} s")
+
+    # a run-time change acts; a default above the cap is refused and changes nothing
+    assert set_parameters(ros, "inverse_kinematics", {"max_timeout": value_of("double", 0.02)})[0].successful
+    r = ros.call(client, goal_request(model.fk(np.full(6, 0.3)), timeout=Duration(sec=1, nanosec=0)))
+    assert r.error_code.val == ErrorCode.SUCCESS and "capped to max_timeout 0.02 s" in r.message, r.message
+    result, = set_parameters(ros, "inverse_kinematics", {"default_timeout": value_of("double", 0.5)})
+    assert not result.successful and "default_timeout" in result.reason and "max_timeout" in result.reason
+    assert get_parameters(ros, "inverse_kinematics", ["default_timeout", "max_timeout"]) == {
+        "default_timeout": 0.005, "max_timeout": 0.02}
+    assert proc.alive()
+
+
+def test_all_solutions_of_a_redundant_arm_is_refused(ros, robot_path):
+    """Issue 20: `ik --all` on a 7-joint arm printed "92 solutions" after 337 ms: the numeric
+    search collected distinct points of a continuous self-motion set until its deadline. The
+    server refuses the question; one solution is still answered."""
+    path = robot_path("panda")
+    ros.start("ik_server", {"robot": path})
+    model = RobotModel.from_yaml(path)
+    client = ros.node.create_client(ComputeIK, "/compute_ik")
+    q = 0.5 * (model.lower + model.upper) + 0.2
+    r = ros.call(client, goal_request(model.fk(q), all_solutions=True))
+    assert r.error_code.val == ErrorCode.INVALID_REQUEST, r.message
+    assert r.message.startswith("all_solutions: 7 joints of panda move 'tool'") and "self-motion" in r.message
+    assert not r.solutions and r.solve_time < 0.1
+    seed = JointState(name=model.joint_names, position=q.tolist())
+    r = ros.call(client, goal_request(model.fk(q), seed=seed))
+    assert r.error_code.val == ErrorCode.SUCCESS, r.message
+    np.testing.assert_allclose(model.fk(np.array(r.solution.position)), model.fk(q), atol=1e-4)
