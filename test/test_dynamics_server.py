@@ -83,3 +83,23 @@ def test_bad_requests_name_the_field(ros, dynamics):
         assert r.error_code.val == ErrorCode.INVALID_REQUEST and field in r.message, (field, r.message)
     ok = ros.call(client, ComputeDynamics.Request(position=[0.0] * 6))
     assert ok.error_code.val == ErrorCode.SUCCESS, "the server keeps serving after bad requests"
+
+
+def test_finite_absurd_inputs_that_overflow_are_refused(ros, dynamics):
+    """Issue 22: a velocity of 1e300 (finite) was answered SUCCESS with NaN efforts. A result
+    that overflows float64 is refused, naming the result and the input to look at."""
+    model, client = dynamics
+    q = [0.1] * model.n
+    for method in ("newton_euler", "lagrange", "pinocchio"):
+        r = ros.call(client, ComputeDynamics.Request(position=q, velocity=[1e300] * model.n, method=method))
+        assert r.error_code.val == ErrorCode.INVALID_REQUEST, f"{method}: {r.message}"
+        assert r.message.startswith("effort: not finite") and "velocity" in r.message, r.message
+        assert not r.effort
+    r = ros.call(client, ComputeDynamics.Request(position=q, acceleration=[1e308, -1e308] + [0.0] * 4,
+                                                 compute_terms=True))
+    assert r.error_code.val == ErrorCode.INVALID_REQUEST and "acceleration" in r.message, r.message
+    r = ros.call(client, ComputeDynamics.Request(position=q, velocity=[0.5] * model.n))
+    assert r.error_code.val == ErrorCode.SUCCESS and all(np.isfinite(r.effort))
+    from arm_dynamics import inverse_dynamics
+    np.testing.assert_allclose(r.effort, inverse_dynamics(model, np.array(q), np.full(6, 0.5), np.zeros(6)),
+                               rtol=1e-12, atol=1e-12)
