@@ -158,3 +158,44 @@ def test_fast_points_equal_the_constructor_built_messages():
                              accelerations=p.accelerations.tolist(), time_from_start=p.time_from_start)
         for p in fast]))
     assert joint_trajectory_points(np.zeros(0), np.zeros((0, 6)), np.zeros((0, 6)), np.zeros((0, 6))) == []
+
+
+@pytest.mark.parametrize("fields", [{"method": "cubic", "acceleration_scaling": 1e-9},
+                                    {"method": "ruckig", "sample_period": 1e-9},
+                                    {"method": "lspb", "duration": 1e6}],
+                         ids=["cubic-acceleration_scaling-1e-9", "ruckig-sample_period-1e-9",
+                              "lspb-duration-1e6"])
+def test_requests_implying_huge_sample_counts_are_refused_at_once(ros, planner, fields):
+    """Issue 22: these never answered and grew without bound (1.2 GB in 12 s, 6.8 GB in 60 s).
+    They are refused before sampling, naming sample_period and max_samples; the time to refuse
+    (round trip, printed) is measured here, and the next request is answered."""
+    model, client = planner
+    start, goal = np.zeros(6), np.array([0.5, -0.3, 0.4, 1.0, -0.5, 0.8])
+    ros.call(client, request_from(model, start, goal))          # discovery, caches: not timed
+    began = time.monotonic()
+    r = ros.call(client, request_from(model, start, goal, **fields))
+    elapsed = time.monotonic() - began
+    print(f"{fields}: refused in {elapsed * 1e3:.1f} ms round trip, "
+          f"planning_time {r.planning_time * 1e3:.2f} ms")
+    assert r.error_code.val == ErrorCode.INVALID_REQUEST, r.message
+    assert r.message.startswith("sample_period: ") and "more than max_samples 20000" in r.message, r.message
+    assert elapsed < 5.0 and not r.trajectory.points
+    r = ros.call(client, request_from(model, start, goal))
+    assert r.error_code.val == ErrorCode.SUCCESS
+    np.testing.assert_allclose(r.trajectory.points[-1].positions, goal, atol=1e-9)
+
+
+def test_max_samples_set_at_run_time_acts(ros, planner):
+    from service_probes import get_parameters, set_parameters, value_of
+    model, client = planner
+    start, goal = np.zeros(6), np.array([0.5, -0.3, 0.4, 1.0, -0.5, 0.8])
+    r = ros.call(client, request_from(model, start, goal))
+    assert r.error_code.val == ErrorCode.SUCCESS and len(r.trajectory.points) > 50
+    assert set_parameters(ros, "trajectory_planner", {"max_samples": value_of("integer", 50)})[0].successful
+    assert get_parameters(ros, "trajectory_planner", ["max_samples"]) == {"max_samples": 50}
+    r = ros.call(client, request_from(model, start, goal))
+    assert r.error_code.val == ErrorCode.INVALID_REQUEST and "more than max_samples 50" in r.message
+    r = ros.call(client, request_from(model, start, goal, sample_period=0.1))
+    assert r.error_code.val == ErrorCode.SUCCESS and len(r.trajectory.points) <= 50
+    result, = set_parameters(ros, "trajectory_planner", {"max_samples": value_of("integer", 0)})
+    assert not result.successful, "below the declared range"

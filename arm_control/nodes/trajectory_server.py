@@ -4,6 +4,8 @@ Start state defaults to the latest /joint_states; joint or pose waypoints; metho
 ruckig); duration 0 = fastest within the scaled limits. The answer is a
 trajectory_msgs/JointTrajectory with positions, velocities and accelerations at every sample and
 header.stamp = 0 ("start now"), or an ErrorCode whose message names the field, joint or waypoint.
+A request whose answer would hold more than `max_samples` samples (a long duration, a tiny
+sample_period, or scalings that stretch the motion) is refused before any sample is computed.
 """
 import array
 import time
@@ -19,6 +21,7 @@ from arm_control.trajectory.limits import JointLimits
 from arm_control.trajectory.planner import TrajectoryRequest, plan_request
 from arm_control.trajectory.records import JointState
 from arm_kinematics.nodes.conversions import PoseError, transform_from_pose
+from arm_kinematics.nodes.live_parameters import follow_parameters
 from arm_kinematics.nodes.ros_common import (
     ROBOT_PARAMETERS,
     JointStateError,
@@ -32,6 +35,9 @@ from arm_kinematics.nodes.ros_common import (
 
 PARAMETERS = ROBOT_PARAMETERS + (
     Parameter("default_sample_period", 0.01, "Sampling period when a request gives 0", "s", 1e-4, 10.0),
+    Parameter("max_samples", 20_000, "Most samples one answer may hold (duration / sample_period + 1); "
+              "a request that needs more is refused (INVALID_REQUEST, naming sample_period) before any "
+              "is computed, so one call cannot hold the server or its memory", "", 2, 10_000_000),
 )
 
 
@@ -46,11 +52,15 @@ class TrajectoryPlanner(Node):
         super().__init__("trajectory_planner")
         self.model = declare_robot(self)
         self.limits = JointLimits.from_model(self.model)
-        self.default_period = declare_parameters(self, PARAMETERS).default_sample_period
+        self.on_parameters(vars(declare_parameters(self, PARAMETERS)))
         self.latest = None
         subscribe_joint_states(self, self.model, self.on_joint_state)
         self.create_service(PlanTrajectory, "/plan_trajectory", self.on_plan)
+        follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS):], self.on_parameters)
         self.get_logger().info(f"{self.model.name}: serving /plan_trajectory")
+
+    def on_parameters(self, values):
+        self.default_period, self.max_samples = values["default_sample_period"], values["max_samples"]
 
     def on_joint_state(self, msg, q, qd):
         self.latest = JointState(q, qd)
@@ -136,7 +146,8 @@ class TrajectoryPlanner(Node):
             method, start, waypoints, self.limits, duration=request.duration,
             velocity_scaling=request.velocity_scaling or 1.0,
             acceleration_scaling=request.acceleration_scaling or 1.0,
-            sample_period=request.sample_period or self.default_period, model=self.model))
+            sample_period=request.sample_period or self.default_period, model=self.model,
+            max_samples=self.max_samples))
         response.planning_time = time.perf_counter() - start_time
         response.error_code.val = getattr(ErrorCode, result.code, ErrorCode.FAILURE)
         response.error_code.message = response.message = result.message

@@ -16,7 +16,7 @@ from arm_control.trajectory.limits import check_limits
 from arm_control.trajectory.lspb import LSPB
 from arm_control.trajectory.polynomial import quintic_trajectory, rest_to_rest_minimum_time
 from arm_control.trajectory.records import JointTrajectorySamples, TrajectoryError
-from arm_control.trajectory.sampling import concatenate_samples, sample_times
+from arm_control.trajectory.sampling import check_sample_count, concatenate_samples, sample_times
 from arm_kinematics.quaternions import quaternion_wxyz_from_matrix
 from arm_kinematics.rotations import axis_angle_from_matrix, check_rotation_matrix, matrix_from_axis_angle
 
@@ -132,7 +132,7 @@ def _describe_pose(T):
 def cartesian_line(model, q_start, T_goal, ik, limits, cartesian_limits=None, duration=0.0,
                    sample_period=0.01, time_scaling="quintic", max_joint_step=None, jacobian=None,
                    max_condition_number=1e4, position_tolerance=1e-5, orientation_tolerance=1e-5,
-                   T_start=None):
+                   T_start=None, max_samples=None):
     """Straight line of the tool from FK(q_start) (or ``T_start``) to ``T_goal``, in joints.
 
     ``model`` gives ``fk(q)`` (every IK sample is checked against the path pose) and, unless a
@@ -140,7 +140,8 @@ def cartesian_line(model, q_start, T_goal, ik, limits, cartesian_limits=None, du
     ``max_condition_number`` raises SINGULAR_CONFIGURATION, an IK failure or an FK mismatch
     NO_IK_SOLUTION, and a joint step larger than ``max_joint_step`` (default: max(0.25,
     2·v_max·period) per joint) NO_IK_SOLUTION (the branch is left) — each naming the sample
-    index, time and pose (also in ``error.details``). Velocities are J⁺·[v; ω] (finite
+    index, time and pose (also in ``error.details``). More than ``max_samples`` samples (an IK
+    solve each) is INVALID_REQUEST before the first is solved. Velocities are J⁺·[v; ω] (finite
     differences for redundant arms); accelerations are central differences of velocities.
     """
     cartesian_limits = cartesian_limits or CartesianLimits()
@@ -161,6 +162,7 @@ def cartesian_line(model, q_start, T_goal, ik, limits, cartesian_limits=None, du
             else np.broadcast_to(np.asarray(max_joint_step, float), q_start.shape))
     stretch = 1.0
     for _ in range(6):
+        check_sample_count(build(stretch).duration, sample_period, max_samples, "the cartesian_line segment")
         samples = _solve_samples(model, line, build(stretch), ik, q_start, sample_period, step, jacobian,
                                  max_condition_number, position_tolerance, orientation_tolerance, limits)
         broken = check_limits(samples, limits.lower, limits.upper, limits.velocity, limits.acceleration,

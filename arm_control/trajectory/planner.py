@@ -15,7 +15,7 @@ from arm_control.trajectory import cartesian, lspb, polynomial, via_points
 from arm_control.trajectory.limits import check_limits
 from arm_control.trajectory.records import JointState, JointTrajectorySamples, TrajectoryError
 from arm_control.trajectory.ruckig_planner import plan_ruckig_waypoints
-from arm_control.trajectory.sampling import ConcatenatedTrajectory, sample_trajectory
+from arm_control.trajectory.sampling import ConcatenatedTrajectory, check_sample_count, sample_trajectory
 
 METHODS = ("ruckig", "cubic", "quintic", "cubic_via", "cubic_via_continuous", "lspb", "lspb_via",
            "cartesian_line")
@@ -45,6 +45,8 @@ class TrajectoryRequest:
     cartesian_limits: object = None
     time_scaling: str = "quintic"
     options: dict = field(default_factory=dict)
+    #: most samples the answer may hold (None: no bound); more is INVALID_REQUEST before sampling
+    max_samples: int = None
 
 
 @dataclass(frozen=True)
@@ -193,12 +195,18 @@ def _plan(request):
 
 def _plan_checked(request):
     start, waypoints = validate_input(request)
+    if request.duration > 0.0:           # a fixed duration is known before planning: refuse at once
+        check_sample_count(request.duration, request.sample_period, request.max_samples,
+                           "the requested duration")
     limits = request.limits.scaled(request.velocity_scaling, request.acceleration_scaling)
     if request.method == "cartesian_line":
         scale = (request.velocity_scaling, request.acceleration_scaling)
+        options = dict(request.options)
+        if request.max_samples is not None:
+            options["max_samples"] = request.max_samples
         samples = cartesian.cartesian_path(request.model, start.position, waypoints, request.ik, limits,
                                            request.cartesian_limits, request.duration, request.sample_period,
-                                           request.time_scaling, scale, **request.options)
+                                           request.time_scaling, scale, **options)
     else:
         points = np.vstack((start.position, waypoints))
         keep = np.concatenate(([True], np.any(np.abs(np.diff(points, axis=0)) > 1e-12, axis=1)))
@@ -208,7 +216,20 @@ def _plan_checked(request):
             zeros = np.zeros((1, limits.n))
             return JointTrajectorySamples(np.zeros(1), points.copy(), zeros, zeros.copy(), request.method,
                                           0.0, limits.names, np.zeros(1))
+        timing = (f"(timed by duration {request.duration:g}, velocity_scaling {request.velocity_scaling:g}, "
+                  f"acceleration_scaling {request.acceleration_scaling:g})")
+        if request.max_samples is not None and start.at_rest:
+            # no method is faster than the rest-to-rest bang-coast-bang time of every segment:
+            # refuse a motion stretched past max_samples before planning it (scalings of 1e-300
+            # overflow the planners' arithmetic)
+            with np.errstate(all="ignore"):
+                fastest = float(np.sum(np.max(polynomial.rest_to_rest_minimum_time(
+                    np.diff(points, axis=0), limits.velocity, limits.acceleration), axis=1)))
+            check_sample_count(fastest, request.sample_period, request.max_samples,
+                               f"the fastest motion within the scaled limits {timing}")
         trajectory, via_times = _JOINT_PLANNERS[request.method](start, points, limits, request.duration)
+        check_sample_count(trajectory.duration, request.sample_period, request.max_samples,
+                           f"the {request.method} trajectory {timing}")
         samples = sample_trajectory(trajectory, request.sample_period, request.method, limits.names,
                                     via_times)
     jerk = limits.jerk if request.method in _JERK_LIMITED and np.all(np.isfinite(limits.jerk)) else None

@@ -6,7 +6,7 @@ velocities, accelerations)``, each (N, n); :func:`sample_trajectory` turns it in
 """
 import numpy as np
 
-from arm_control.trajectory.records import JointTrajectorySamples
+from arm_control.trajectory.records import JointTrajectorySamples, TrajectoryError
 
 
 def sample_times(duration, period):
@@ -32,6 +32,36 @@ def sample_times(duration, period):
     times = np.arange(count + 1) * period
     times = times[times < duration - 1e-9 * period]
     return np.append(times, duration)
+
+
+def sample_count(duration, period):
+    """How many samples :func:`sample_times` returns (a float: it may be beyond any int)."""
+    return float(np.floor(float(duration) / float(period) + 1e-9)) + 2.0
+
+
+def check_sample_count(duration, period, max_samples, cause="the trajectory"):
+    """TrajectoryError INVALID_REQUEST (field sample_period) when sampling ``duration`` s at
+    ``period`` s would give more than ``max_samples`` samples; None = no bound.
+
+    Checked before any sample is computed: the work and the answer grow with the count (1e9
+    samples of a 6-joint arm are 200 GB of floats), so a service refuses them up front.
+
+    >>> check_sample_count(10.0, 0.01, 2000)
+    >>> try:
+    ...     check_sample_count(1e6, 0.01, 2000, "the requested duration")
+    ... except TrajectoryError as error:
+    ...     print(error.code, error.details["samples"])
+    INVALID_REQUEST 100000002.0
+    """
+    if max_samples is None:
+        return
+    count = sample_count(duration, period)
+    if count > max_samples:
+        raise TrajectoryError("INVALID_REQUEST", f"sample_period: {period:g} s over {cause} of "
+                              f"{duration:.6g} s "
+                              f"is {count:.4g} samples, more than max_samples {max_samples}; raise "
+                              "sample_period or shorten the motion", field="sample_period",
+                              samples=count, max_samples=max_samples)
 
 
 def sample_trajectory(trajectory, period, method, joint_names=(), waypoint_times=None):
