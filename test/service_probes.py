@@ -95,7 +95,7 @@ class Tally:
         lines = [f"## {self.title}", "", f"{self.total} inputs.", "",
                  "| interface | input class | expected | observed (count) | inputs | slowest answer |",
                  "|---|---|---|---|---|---|"]
-        for (interface, input_class), row in self.rows.items():
+        for (interface, input_class), row in sorted(self.rows.items(), key=lambda item: item[0][0]):
             observed = "; ".join(f"{text} ({n})" for text, n in row["observed"].most_common())
             lines.append(f"| {interface} | {input_class} | {row['expected']} | {observed} | {row['count']} | "
                          f"{_ms(row['slowest'])} |")
