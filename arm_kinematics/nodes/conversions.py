@@ -10,8 +10,9 @@ class PoseError(ValueError):
     """A pose message that does not describe a rigid transform; the message names the field."""
 
 
-def pose_from_transform(T):
-    """geometry_msgs/Pose of a 4×4 transform (whose rotation part is a rotation: ours, from FK).
+def xyz_quat_xyzw_from_transform(T):
+    """(x, y, z, qx, qy, qz, qw), Python floats, of a 4×4 transform whose rotation part is a
+    rotation (ours, from FK): the ROS order.
 
     The quaternion is quaternions.quaternion_wxyz_from_matrix's (Shepperd's method, η ≥ 0) in
     plain floats and without its input check: on every /joint_states fk_publisher converts one
@@ -34,10 +35,14 @@ def pose_from_transform(T):
     norm = math.sqrt(w * w + x * x + y * y + z * z)
     if w < 0.0:
         norm = -norm
+    return px, py, pz, x / norm, y / norm, z / norm, w / norm
+
+
+def pose_from_transform(T):
+    """geometry_msgs/Pose of a 4×4 transform (see xyz_quat_xyzw_from_transform)."""
     pose = Pose()
     p, o = pose.position, pose.orientation
-    p.x, p.y, p.z = px, py, pz
-    o.x, o.y, o.z, o.w = x / norm, y / norm, z / norm, w / norm
+    p.x, p.y, p.z, o.x, o.y, o.z, o.w = xyz_quat_xyzw_from_transform(T)
     return pose
 
 

@@ -22,6 +22,7 @@ from arm_kinematics.nodes.conversions import (
     pose_from_transform,
     pose_from_xyz_quat_xyzw,
     twist_from_vector,
+    xyz_quat_xyzw_from_transform,
 )
 from arm_kinematics.nodes.live_parameters import follow_parameters
 from arm_kinematics.nodes.ros_common import (
@@ -160,10 +161,8 @@ class ForwardKinematics(Node):
 def transform_stamped(stamp, parent, child, T):
     t = TransformStamped()
     t.header.stamp, t.header.frame_id, t.child_frame_id = stamp, parent, child
-    pose = pose_from_transform(T)
-    t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = (
-        pose.position.x, pose.position.y, pose.position.z)
-    t.transform.rotation = pose.orientation
+    p, o = t.transform.translation, t.transform.rotation
+    p.x, p.y, p.z, o.x, o.y, o.z, o.w = xyz_quat_xyzw_from_transform(T)
     return t
 
 
