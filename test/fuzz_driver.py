@@ -46,6 +46,21 @@ def within(model, rng, margin=0.05):
     return rng.uniform(model.lower + margin, model.upper - margin)
 
 
+def fuzz_node(ros, executable, robot, service_type, service, makers, examples, probe, section, title):
+    """One node's fuzz test: start `executable` on `robot`, fuzz `service` with `makers`, then
+    probe(client) (a valid request, checked against the pure function); the node must still run
+    and the tally of inputs is written into its section of docs/robustness.md."""
+    from service_probes import Tally
+    proc = ros.start(executable, {"robot": robot})
+    client = ros.node.create_client(service_type, service)
+    tally = Tally(section, f"{service} ({executable}), {title}")
+    fuzz(ros, client, tally, service, makers, examples)
+    probe(client)
+    assert proc.alive(), f"{executable} died"
+    tally.write()
+    assert tally.total >= 0.95 * examples, f"only {tally.total} inputs of {examples}"
+
+
 def fuzz(ros, client, tally, interface, makers, examples, bound=BOUND):
     """Send about `examples` cases, an equal share drawn by each of `makers` (data -> Case), and
     judge them. The service is waited for first, so the timed calls are the node's answers."""

@@ -8,11 +8,10 @@ import numpy as np
 import pytest
 from arm_interfaces.msg import ErrorCode
 from arm_interfaces.srv import ComputeDynamics, PlanTrajectory
-from fuzz_driver import HOSTILE, Case, fuzz, refusal, rng_from, within
+from fuzz_driver import HOSTILE, Case, fuzz_node, refusal, rng_from, within
 from geometry_msgs.msg import PoseStamped
 from hypothesis import strategies as st
 from sensor_msgs.msg import JointState
-from service_probes import Tally
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from arm_dynamics import forward_dynamics, inverse_dynamics
@@ -123,18 +122,15 @@ def dynamics_makers(model):
 
 def test_compute_dynamics_under_hostile_requests(ros, puma):
     path, model = puma
-    proc = ros.start("dynamics_server", {"robot": path})
-    client = ros.node.create_client(ComputeDynamics, "/compute_dynamics")
-    tally = Tally("fuzz-compute-dynamics",
-                  "/compute_dynamics (dynamics_server), test_fuzz_dynamics_planning.py")
-    fuzz(ros, client, tally, "/compute_dynamics", dynamics_makers(model), DYNAMICS_EXAMPLES)
     q, qd, qdd = np.full(model.n, 0.2), np.full(model.n, -0.3), np.full(model.n, 0.5)
-    r = ros.call(client, ComputeDynamics.Request(position=q.tolist(), velocity=qd.tolist(),
-                                                 acceleration=qdd.tolist()))
-    assert r.error_code.val == ErrorCode.SUCCESS and proc.alive()
-    np.testing.assert_allclose(r.effort, inverse_dynamics(model, q, qd, qdd), rtol=1e-12, atol=1e-12)
-    tally.write()
-    assert tally.total >= 0.95 * DYNAMICS_EXAMPLES
+
+    def probe(client):
+        r = ros.call(client, ComputeDynamics.Request(position=q.tolist(), velocity=qd.tolist(),
+                                                     acceleration=qdd.tolist()))
+        assert r.error_code.val == ErrorCode.SUCCESS, r.message
+        np.testing.assert_allclose(r.effort, inverse_dynamics(model, q, qd, qdd), rtol=1e-12, atol=1e-12)
+    fuzz_node(ros, "dynamics_server", path, ComputeDynamics, "/compute_dynamics", dynamics_makers(model),
+              DYNAMICS_EXAMPLES, probe, "fuzz-compute-dynamics", "test_fuzz_dynamics_planning.py")
 
 
 # ---- /plan_trajectory ----------------------------------------------------------------------
@@ -252,14 +248,11 @@ def planning_makers(model):
 
 def test_plan_trajectory_under_hostile_requests(ros, puma):
     path, model = puma
-    proc = ros.start("trajectory_server", {"robot": path})
-    client = ros.node.create_client(PlanTrajectory, "/plan_trajectory")
-    tally = Tally("fuzz-plan-trajectory",
-                  "/plan_trajectory (trajectory_server), test_fuzz_dynamics_planning.py")
-    fuzz(ros, client, tally, "/plan_trajectory", planning_makers(model), PLANNING_EXAMPLES)
     request, start, goal = plan_request(model, np.random.default_rng(3))
-    r = ros.call(client, request)
-    assert r.error_code.val == ErrorCode.SUCCESS and proc.alive(), r.message
-    np.testing.assert_allclose(r.trajectory.points[-1].positions, goal, atol=1e-9)
-    tally.write()
-    assert tally.total >= 0.95 * PLANNING_EXAMPLES
+
+    def probe(client):
+        r = ros.call(client, request)
+        assert r.error_code.val == ErrorCode.SUCCESS, r.message
+        np.testing.assert_allclose(r.trajectory.points[-1].positions, goal, atol=1e-9)
+    fuzz_node(ros, "trajectory_server", path, PlanTrajectory, "/plan_trajectory", planning_makers(model),
+              PLANNING_EXAMPLES, probe, "fuzz-plan-trajectory", "test_fuzz_dynamics_planning.py")

@@ -9,11 +9,10 @@ import pytest
 from arm_interfaces.msg import ErrorCode
 from arm_interfaces.srv import ComputeFK, ComputeIK
 from builtin_interfaces.msg import Duration
-from fuzz_driver import Case, fuzz, hostile_number, refusal, rng_from, within
+from fuzz_driver import Case, fuzz_node, hostile_number, refusal, rng_from, within
 from geometry_msgs.msg import PoseStamped
 from hypothesis import strategies as st
 from sensor_msgs.msg import JointState
-from service_probes import Tally
 
 from arm_kinematics import RobotModel
 from arm_kinematics.ik import solve_ik
@@ -113,16 +112,14 @@ def fk_makers(model):
 
 def test_compute_fk_under_hostile_requests(ros, puma):
     path, model = puma
-    proc = ros.start("fk_publisher", {"robot": path})
-    client = ros.node.create_client(ComputeFK, "/compute_fk")
-    tally = Tally("fuzz-compute-fk", "/compute_fk (fk_publisher), test_fuzz_kinematics.py")
-    fuzz(ros, client, tally, "/compute_fk", fk_makers(model), FK_EXAMPLES)
     q = np.array([0.3, -0.6, 0.2, 0.9, -0.4, 1.0])
-    r = ros.call(client, ComputeFK.Request(robot_state=state_of(model, q)))
-    assert r.error_code.val == ErrorCode.SUCCESS and proc.alive()
-    np.testing.assert_allclose(transform_from_pose(r.pose_stamped[0].pose), model.fk(q), atol=1e-12)
-    tally.write()
-    assert tally.total >= 0.95 * FK_EXAMPLES
+
+    def probe(client):
+        r = ros.call(client, ComputeFK.Request(robot_state=state_of(model, q)))
+        assert r.error_code.val == ErrorCode.SUCCESS, r.message
+        np.testing.assert_allclose(transform_from_pose(r.pose_stamped[0].pose), model.fk(q), atol=1e-12)
+    fuzz_node(ros, "fk_publisher", path, ComputeFK, "/compute_fk", fk_makers(model), FK_EXAMPLES, probe,
+              "fuzz-compute-fk", "test_fuzz_kinematics.py")
 
 
 # ---- /compute_ik ---------------------------------------------------------------------------
@@ -240,13 +237,11 @@ def ik_makers(model):
 
 def test_compute_ik_under_hostile_requests(ros, puma):
     path, model = puma
-    proc = ros.start("ik_server", {"robot": path})
-    client = ros.node.create_client(ComputeIK, "/compute_ik")
-    tally = Tally("fuzz-compute-ik", "/compute_ik (ik_server), test_fuzz_kinematics.py")
-    fuzz(ros, client, tally, "/compute_ik", ik_makers(model), IK_EXAMPLES)
     q = np.array([0.3, -0.6, 0.2, 0.9, -0.4, 1.0])
-    r = ros.call(client, ik_request(model.fk(q), seed=state_of(model, q + 0.01)))
-    assert r.error_code.val == ErrorCode.SUCCESS and proc.alive()
-    np.testing.assert_allclose(r.solution.position, q, atol=1e-9)
-    tally.write()
-    assert tally.total >= 0.95 * IK_EXAMPLES
+
+    def probe(client):
+        r = ros.call(client, ik_request(model.fk(q), seed=state_of(model, q + 0.01)))
+        assert r.error_code.val == ErrorCode.SUCCESS, r.message
+        np.testing.assert_allclose(r.solution.position, q, atol=1e-9)
+    fuzz_node(ros, "ik_server", path, ComputeIK, "/compute_ik", ik_makers(model), IK_EXAMPLES, probe,
+              "fuzz-compute-ik", "test_fuzz_kinematics.py")
