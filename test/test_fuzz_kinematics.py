@@ -245,3 +245,26 @@ def test_compute_ik_under_hostile_requests(ros, puma):
         np.testing.assert_allclose(r.solution.position, q, atol=1e-9)
     fuzz_node(ros, "ik_server", path, ComputeIK, "/compute_ik", ik_makers(model), IK_EXAMPLES, probe,
               "fuzz-compute-ik", "test_fuzz_kinematics.py")
+
+
+def test_a_joint_named_twice_is_refused_by_every_service_reading_a_state(ros, puma):
+    """Issue 22: `{name: [joint_1, joint_1, ...], position: [1e300, 0.5, ...]}` was read as
+    joint_1 = 0.5 (the last value won): a state naming a joint twice is refused by /compute_fk
+    (robot_state), /compute_ik (seed) and /plan_trajectory (start_state). Passes once
+    ros_common.positions_from_joint_state refuses repeated names (the `loop` engineer's change)."""
+    from arm_interfaces.srv import PlanTrajectory
+    from trajectory_msgs.msg import JointTrajectoryPoint
+    path, model = puma
+    for executable in ("fk_publisher", "ik_server", "trajectory_server"):
+        ros.start(executable, {"robot": path})
+    names = [model.joint_names[0], *model.joint_names]
+    twice = JointState(name=names, position=[1e300] + [0.5] * model.n)
+    checks = ((ComputeFK, "/compute_fk", ComputeFK.Request(robot_state=twice), ErrorCode.INVALID_ROBOT_STATE),
+              (ComputeIK, "/compute_ik", ik_request(model.fk(np.full(6, 0.5)), seed=twice),
+               ErrorCode.INVALID_ROBOT_STATE),
+              (PlanTrajectory, "/plan_trajectory", PlanTrajectory.Request(
+                  start_state=twice, joint_waypoints=[JointTrajectoryPoint(positions=[0.1] * model.n)]),
+               ErrorCode.START_STATE_INVALID))
+    for service_type, service, request, code in checks:
+        r = ros.call(ros.node.create_client(service_type, service), request)
+        assert r.error_code.val == code and "twice" in r.message, f"{service}: {r.error_code.val} {r.message}"
