@@ -37,6 +37,9 @@ class Dynamics(Node):
         zeros = np.zeros(self.model.n)
         inverse_dynamics(self.model, zeros, zeros, zeros)
         self.zeros = zeros
+        # an overflow is answered (check_finite_results), not printed as a RuntimeWarning; for the
+        # whole process, which is this node alone: a per-call errstate costs more than the solve
+        np.seterr(all="ignore")
         self.zeros.setflags(write=False)     # the shared empty velocity/acceleration: never modified
         state_space_terms(self.model, zeros, zeros)
         self.create_service(ComputeDynamics, "/compute_dynamics", self.on_compute_dynamics)
@@ -88,23 +91,23 @@ class Dynamics(Node):
             if not math.isfinite(sum(wrench.tolist())):
                 raise RequestError("tool_wrench: values must be finite")
             inputs["tool_wrench"] = wrench
+            applied = wrench if wrench.any() else None     # no Jᵀ F term to add: the faster kernel
             q, qd = inputs["position"], inputs["velocity"]
             # the array the mode does not read is still checked when given: NaN is never let by
             unread = "effort" if mode == "inverse" else "acceleration"
             self.array(getattr(request, unread), unread, order, allow_empty=True)
-            with np.errstate(all="ignore"):      # an overflow is answered below, not printed
-                if mode == "inverse":
-                    qdd = inputs["acceleration"] = self.array(request.acceleration, "acceleration", order,
-                                                              allow_empty=True)
-                    tau = inverse_dynamics(self.model, q, qd, qdd, method=method, tool_wrench=wrench)
-                    outputs = {"effort": tau}
-                else:
-                    tau = inputs["effort"] = self.array(request.effort, "effort", order, allow_empty=False)
-                    qdd = forward_dynamics(self.model, q, qd, tau, method=method, tool_wrench=wrench)
-                    outputs = {"acceleration": qdd}
-                if request.compute_terms:
-                    M, V, G = state_space_terms(self.model, q, qd, method=method)
-                    outputs.update(mass_matrix=M, velocity_terms=V, gravity_terms=G)
+            if mode == "inverse":
+                qdd = inputs["acceleration"] = self.array(request.acceleration, "acceleration", order,
+                                                          allow_empty=True)
+                tau = inverse_dynamics(self.model, q, qd, qdd, method=method, tool_wrench=applied)
+                outputs = {"effort": tau}
+            else:
+                tau = inputs["effort"] = self.array(request.effort, "effort", order, allow_empty=False)
+                qdd = forward_dynamics(self.model, q, qd, tau, method=method, tool_wrench=applied)
+                outputs = {"acceleration": qdd}
+            if request.compute_terms:
+                M, V, G = state_space_terms(self.model, q, qd, method=method)
+                outputs.update(mass_matrix=M, velocity_terms=V, gravity_terms=G)
             check_finite_results(outputs, inputs)
         except RequestError as e:
             response.error_code.val = ErrorCode.INVALID_REQUEST
