@@ -199,3 +199,28 @@ def test_max_samples_set_at_run_time_acts(ros, planner):
     assert r.error_code.val == ErrorCode.SUCCESS and len(r.trajectory.points) <= 50
     result, = set_parameters(ros, "trajectory_planner", {"max_samples": value_of("integer", 0)})
     assert not result.successful, "below the declared range"
+
+
+def test_max_samples_bounds_waypoint_counts_and_whole_cartesian_paths(ros, robot_path):
+    """Every waypoint needs a sample, and every cartesian sample an IK solve: max_samples bounds
+    the waypoint count and the whole cartesian path (each line gets what the earlier ones left),
+    not just one segment."""
+    path = robot_path("puma560")
+    ros.start("trajectory_server", {"robot": path, "max_samples": 40})
+    model = RobotModel.from_yaml(path)
+    client = ros.node.create_client(PlanTrajectory, "/plan_trajectory")
+    start = np.array([0.1, -0.5, 0.3, 0.2, 0.4, 0.1])
+    many = [start + 0.001 * (k + 1) for k in range(40)]
+    r = ros.call(client, request_from(model, start, *many, method="cubic_via"))
+    assert r.error_code.val == ErrorCode.INVALID_REQUEST, r.message
+    assert r.message.startswith("waypoints: 40 waypoints") and "max_samples 40" in r.message
+    poses = [PoseStamped(pose=pose_from_transform(model.fk(start + d))) for d in (0.05, 0.1)]
+    r = ros.call(client, request_from(model, start, method="cartesian_line", pose_waypoints=poses,
+                                      sample_period=0.05))
+    assert r.error_code.val == ErrorCode.SUCCESS, r.message
+    short = len(r.trajectory.points)
+    assert short <= 40
+    r = ros.call(client, request_from(model, start, method="cartesian_line", pose_waypoints=poses,
+                                      sample_period=0.05 * short / 50))
+    assert r.error_code.val == ErrorCode.INVALID_REQUEST and "max_samples" in r.message, r.message
+    assert r.message.startswith("waypoint 1: ")     # the first line fits: the budget ran out in the second

@@ -235,12 +235,13 @@ def _solve_samples(model, line, scaling, ik, q_start, period, step, jacobian, ma
 
 
 def cartesian_path(model, q_start, poses, ik, limits, cartesian_limits=None, duration=0.0, sample_period=0.01,
-                   time_scaling="quintic", scaling=(1.0, 1.0), **options):
+                   time_scaling="quintic", scaling=(1.0, 1.0), max_samples=None, **options):
     """Straight lines through tool poses (4×4 in {B}), at rest at each; see :func:`cartesian_line`.
 
     ``ik`` None uses ``arm_kinematics.ik.solve_ik``; ``scaling`` (velocity, acceleration)
     scales the Cartesian limits as the joint ones; a total ``duration`` is shared equally.
-    Errors carry ``waypoint_index`` and name the waypoint.
+    Errors carry ``waypoint_index`` and name the waypoint. ``max_samples`` bounds the whole
+    path: each line gets what the lines before it left.
     """
     if ik is None:
         try:
@@ -257,7 +258,7 @@ def cartesian_path(model, q_start, poses, ik, limits, cartesian_limits=None, dur
     for k, T_goal in enumerate(poses):
         try:
             part = cartesian_line(model, q, T_goal, ik, limits, c, share, sample_period, time_scaling,
-                                  T_start=T_from, **options)
+                                  T_start=T_from, max_samples=max_samples, **options)
         except TrajectoryError as error:
             error.details["waypoint_index"] = k
             error.message = f"waypoint {k}: {error.message}"
@@ -265,4 +266,6 @@ def cartesian_path(model, q_start, poses, ik, limits, cartesian_limits=None, dur
             raise
         parts.append(part)
         q, T_from = part.positions[-1], T_goal
+        if max_samples is not None:
+            max_samples -= len(part.times) - 1      # the shared instant is kept once
     return concatenate_samples(parts, "cartesian_line", limits.names)

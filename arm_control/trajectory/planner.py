@@ -195,6 +195,9 @@ def _plan(request):
 
 def _plan_checked(request):
     start, waypoints = validate_input(request)
+    if request.max_samples is not None and len(waypoints) + 1 > request.max_samples:
+        raise _invalid(f"waypoints: {len(waypoints)} waypoints and the start need more samples than "
+                       f"max_samples {request.max_samples}", field="waypoints")
     if request.duration > 0.0:           # a fixed duration is known before planning: refuse at once
         check_sample_count(request.duration, request.sample_period, request.max_samples,
                            "the requested duration")
