@@ -1,4 +1,6 @@
 """ik_server as a real process: /compute_ik solutions, its goal frames and every error code."""
+import time
+
 import numpy as np
 import pytest
 from arm_interfaces.msg import ErrorCode
@@ -178,3 +180,30 @@ def test_all_solutions_of_a_redundant_arm_is_refused(ros, robot_path):
     r = ros.call(client, goal_request(model.fk(q), seed=seed))
     assert r.error_code.val == ErrorCode.SUCCESS, r.message
     np.testing.assert_allclose(model.fk(np.array(r.solution.position)), model.fk(q), atol=1e-4)
+
+
+def test_a_caller_behind_an_unreachable_goal_waits_at_most_max_timeout(ros, ik):
+    """Issue 22: other callers waited behind one unreachable numeric request for its whole
+    budget. Two clients at once: the first asks 60 s for a goal it cannot reach, the second a
+    reachable goal; the second's wait (printed) is bounded by the default max_timeout (0.25 s)."""
+    model, first = ik
+    second = ros.node.create_client(ComputeIK, "/compute_ik")
+    ros.wait_for_service(first)
+    ros.wait_for_service(second)
+    near = model.fk(np.zeros(6))
+    near[:3, 3] = [0.885, 0.0, 0.0]      # inside the reach ball, beyond the reach: searched to the end
+    q = np.array([0.3, -0.6, 0.2, 0.9, -0.4, 1.0])
+    ros.call(second, goal_request(model.fk(q)))             # discovery and caches: not timed
+    began = time.monotonic()
+    stuck = first.call_async(goal_request(near, solver="numeric", timeout=Duration(sec=60, nanosec=0)))
+    waiting = second.call_async(goal_request(model.fk(q), seed=JointState(name=model.joint_names,
+                                                                         position=q.tolist())))
+    ros.spin_until(waiting.done, 20.0, "the second caller's answer")
+    waited = time.monotonic() - began
+    ros.spin_until(stuck.done, 20.0, "the first caller's answer")
+    print(f"second caller answered {waited:.3f} s after both were sent (first: {stuck.result().message})")
+    assert stuck.result().error_code.val == ErrorCode.TIMED_OUT
+    assert "capped to max_timeout 0.25 s" in stuck.result().message
+    assert waiting.result().error_code.val == ErrorCode.SUCCESS
+    np.testing.assert_allclose(waiting.result().solution.position, q, atol=1e-9)
+    assert waited < 5.0, "bounded by max_timeout, not by the first caller's 60 s"
