@@ -1,5 +1,5 @@
-"""Parameter sets and parallel callers against the four service nodes running at once
-(issue 22): hostile SetParameters calls are refused with a reason and change nothing, valid ones
+"""Parameter sets and parallel callers against the four service nodes and robot_markers running
+at once (issue 22): hostile SetParameters calls are refused with a reason and change nothing, valid ones
 act and read back; several clients per service calling at the same time all get their right
 answer. Counts and outcomes go to docs/robustness.md."""
 import math
@@ -20,7 +20,7 @@ from test_fuzz_kinematics import fk_makers, ik_makers
 from arm_control.nodes import trajectory_server
 from arm_dynamics.nodes import dynamics_server
 from arm_kinematics import RobotModel
-from arm_kinematics.nodes import fk_publisher, ik_server
+from arm_kinematics.nodes import fk_publisher, ik_server, robot_markers
 from arm_kinematics.nodes.ros_common import ROBOT_PARAMETERS
 
 PARAMETER_EXAMPLES, HAMMER_ROUNDS, CLIENTS_PER_SERVICE = 400, 25, 3
@@ -29,14 +29,15 @@ NODES = {"forward_kinematics": ("fk_publisher", fk_publisher.PARAMETERS, "/compu
          "inverse_kinematics": ("ik_server", ik_server.PARAMETERS, "/compute_ik", ComputeIK),
          "dynamics": ("dynamics_server", dynamics_server.PARAMETERS, "/compute_dynamics", ComputeDynamics),
          "trajectory_planner": ("trajectory_server", trajectory_server.PARAMETERS, "/plan_trajectory",
-                                PlanTrajectory)}
+                                PlanTrajectory),
+         "robot_markers": ("robot_markers", robot_markers.PARAMETERS, None, None)}
 KINDS = ("bool", "integer", "double", "string", "bool_array", "integer_array", "double_array",
          "string_array", "byte_array", "not_set")
 
 
 @pytest.fixture
 def suite(ros, robot_path):
-    """The four service nodes on the PUMA 560, each alive, and the model."""
+    """The four service nodes and robot_markers on the PUMA 560, and the model."""
     path = robot_path("puma560")
     processes = {name: ros.start(exe, {"robot": path}) for name, (exe, _, _, _) in NODES.items()}
     return RobotModel.from_yaml(path), processes

@@ -6,12 +6,14 @@ blue) at the tool frame {T}, so RViz and Foxglove show the arm of any robot file
 Geometry: arm_kinematics.markers (pure).
 """
 import time
+from types import SimpleNamespace
 
 from rclpy.node import Node
 from visualization_msgs.msg import Marker, MarkerArray
 
 from arm_kinematics.markers import arm_primitives
 from arm_kinematics.nodes.conversions import pose_from_transform
+from arm_kinematics.nodes.live_parameters import follow_parameters
 from arm_kinematics.nodes.ros_common import (
     RELIABLE,
     ROBOT_PARAMETERS,
@@ -36,13 +38,18 @@ class RobotMarkers(Node):
     def __init__(self):
         super().__init__("robot_markers")
         self.model = declare_robot(self)
-        self.p = declare_parameters(self, PARAMETERS)
-        self.min_period = 1.0 / self.p.max_rate if self.p.max_rate > 0 else 0.0
+        self.on_parameters(vars(declare_parameters(self, PARAMETERS)))
         self.last = -float("inf")
         # Keep-last 10: a viewer wants the newest arm, and a MarkerArray is large (no 1,000-deep history).
         self.pub = self.create_publisher(MarkerArray, "/robot_markers", RELIABLE)
         subscribe_joint_states(self, self.model, self.on_joint_state)
+        follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS):], self.on_parameters)
         self.get_logger().info(f"{self.model.name}: publishing /robot_markers")
+
+    def on_parameters(self, values):
+        """Sizes and rate, at start-up and whenever they are set at run time."""
+        self.p = SimpleNamespace(**values)
+        self.min_period = 1.0 / self.p.max_rate if self.p.max_rate > 0 else 0.0
 
     def on_joint_state(self, msg, q, qd):
         now = time.monotonic()
