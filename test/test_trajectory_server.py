@@ -158,3 +158,69 @@ def test_fast_points_equal_the_constructor_built_messages():
                              accelerations=p.accelerations.tolist(), time_from_start=p.time_from_start)
         for p in fast]))
     assert joint_trajectory_points(np.zeros(0), np.zeros((0, 6)), np.zeros((0, 6)), np.zeros((0, 6))) == []
+
+
+@pytest.mark.parametrize("fields", [{"method": "cubic", "acceleration_scaling": 1e-9},
+                                    {"method": "ruckig", "sample_period": 1e-9},
+                                    {"method": "lspb", "duration": 1e6}],
+                         ids=["cubic-acceleration_scaling-1e-9", "ruckig-sample_period-1e-9",
+                              "lspb-duration-1e6"])
+def test_requests_implying_huge_sample_counts_are_refused_at_once(ros, planner, fields):
+    """Issue 22: these never answered and grew without bound (1.2 GB in 12 s, 6.8 GB in 60 s).
+    They are refused before sampling, naming sample_period and max_samples; the time to refuse
+    (round trip, printed) is measured here, and the next request is answered."""
+    model, client = planner
+    start, goal = np.zeros(6), np.array([0.5, -0.3, 0.4, 1.0, -0.5, 0.8])
+    ros.call(client, request_from(model, start, goal))          # discovery, caches: not timed
+    began = time.monotonic()
+    r = ros.call(client, request_from(model, start, goal, **fields))
+    elapsed = time.monotonic() - began
+    print(f"{fields}: refused in {elapsed * 1e3:.1f} ms round trip, "
+          f"planning_time {r.planning_time * 1e3:.2f} ms")
+    assert r.error_code.val == ErrorCode.INVALID_REQUEST, r.message
+    assert r.message.startswith("sample_period: ") and "more than max_samples 20000" in r.message, r.message
+    assert elapsed < 5.0 and not r.trajectory.points
+    r = ros.call(client, request_from(model, start, goal))
+    assert r.error_code.val == ErrorCode.SUCCESS
+    np.testing.assert_allclose(r.trajectory.points[-1].positions, goal, atol=1e-9)
+
+
+def test_max_samples_set_at_run_time_acts(ros, planner):
+    from service_probes import get_parameters, set_parameters, value_of
+    model, client = planner
+    start, goal = np.zeros(6), np.array([0.5, -0.3, 0.4, 1.0, -0.5, 0.8])
+    r = ros.call(client, request_from(model, start, goal))
+    assert r.error_code.val == ErrorCode.SUCCESS and len(r.trajectory.points) > 50
+    assert set_parameters(ros, "trajectory_planner", {"max_samples": value_of("integer", 50)})[0].successful
+    assert get_parameters(ros, "trajectory_planner", ["max_samples"]) == {"max_samples": 50}
+    r = ros.call(client, request_from(model, start, goal))
+    assert r.error_code.val == ErrorCode.INVALID_REQUEST and "more than max_samples 50" in r.message
+    r = ros.call(client, request_from(model, start, goal, sample_period=0.1))
+    assert r.error_code.val == ErrorCode.SUCCESS and len(r.trajectory.points) <= 50
+    result, = set_parameters(ros, "trajectory_planner", {"max_samples": value_of("integer", 0)})
+    assert not result.successful, "below the declared range"
+
+
+def test_max_samples_bounds_waypoint_counts_and_whole_cartesian_paths(ros, robot_path):
+    """Every waypoint needs a sample, and every cartesian sample an IK solve: max_samples bounds
+    the waypoint count and the whole cartesian path (each line gets what the earlier ones left),
+    not just one segment."""
+    path = robot_path("puma560")
+    ros.start("trajectory_server", {"robot": path, "max_samples": 40})
+    model = RobotModel.from_yaml(path)
+    client = ros.node.create_client(PlanTrajectory, "/plan_trajectory")
+    start = np.array([0.1, -0.5, 0.3, 0.2, 0.4, 0.1])
+    many = [start + 0.001 * (k + 1) for k in range(40)]
+    r = ros.call(client, request_from(model, start, *many, method="cubic_via"))
+    assert r.error_code.val == ErrorCode.INVALID_REQUEST, r.message
+    assert r.message.startswith("waypoints: 40 waypoints") and "max_samples 40" in r.message
+    poses = [PoseStamped(pose=pose_from_transform(model.fk(start + d))) for d in (0.05, 0.1)]
+    r = ros.call(client, request_from(model, start, method="cartesian_line", pose_waypoints=poses,
+                                      sample_period=0.05))
+    assert r.error_code.val == ErrorCode.SUCCESS, r.message
+    short = len(r.trajectory.points)
+    assert short <= 40
+    r = ros.call(client, request_from(model, start, method="cartesian_line", pose_waypoints=poses,
+                                      sample_period=0.05 * short / 50))
+    assert r.error_code.val == ErrorCode.INVALID_REQUEST and "max_samples" in r.message, r.message
+    assert r.message.startswith("waypoint 1: ")     # the first line fits: the budget ran out in the second
