@@ -66,8 +66,9 @@ def test_ik_all_solutions_reach_the_goal(ros, puma):
     T = model.fk(np.array(Q))
     from arm_kinematics.rotations import fixed_xyz_from_matrix
     rpy = fixed_xyz_from_matrix(T[:3, :3])
+    # no fk_publisher, so no robot_description: --robot names the seed's joints
     data = ok_json(run_cli(ros.env, "ik", "--xyz", *words(T[:3, 3]), "--rpy", *words(rpy), "--all",
-                           "--seed", *words(np.array(Q) + 0.05), "--json"))
+                           "--seed", *words(np.array(Q) + 0.05), "--robot", path, "--json"))
     assert len(data["solutions"]) >= 2
     np.testing.assert_allclose(data["solution"], Q, atol=1e-8)
     for q in data["solutions"]:
@@ -81,13 +82,13 @@ def test_plan_goes_from_start_to_the_waypoint(ros, puma):
     path, model = puma
     ros.start("trajectory_server", {"robot": path})
     start, goal = np.zeros(6), np.array(Q)
-    data = ok_json(run_cli(ros.env, "plan", "--from", *words(start), "--to", *words(goal),
+    data = ok_json(run_cli(ros.env, "plan", "--from", *words(start), "--to", *words(goal), "--robot", path,
                            "--method", "quintic", "--duration", "2.0", "--points", "--json"))
     assert data["duration"] == pytest.approx(2.0)
     np.testing.assert_allclose(data["start"], start, atol=1e-9)
     np.testing.assert_allclose(data["end"], goal, atol=1e-9)
     assert data["points"][-1]["t"] == pytest.approx(2.0) and len(data["points"]) == data["samples"]
-    too_fast = run_cli(ros.env, "plan", "--from", *words(start), "--to", *words(goal),
+    too_fast = run_cli(ros.env, "plan", "--from", *words(start), "--to", *words(goal), "--robot", path,
                        "--velocity-scaling", "1.5")
     assert too_fast.returncode == 1 and "velocity_scaling" in too_fast.stderr
 
@@ -146,7 +147,8 @@ def test_check_strict_is_passed_to_the_loader_or_refused_clearly(robot_path):
 @pytest.mark.parametrize("command, service", [
     (["fk"], "/compute_fk"),
     (["ik", "--xyz", "0.4", "0", "0.3", "--rpy", "0", "0", "0"], "/compute_ik"),
-    (["plan", "--to", "0", "0", "0", "0", "0", "0"], "/plan_trajectory"),
+    (["plan", "--to", "0", "0", "0", "0", "0", "0", "--robot", "config/robots/puma560.yaml"],
+     "/plan_trajectory"),
     (["dynamics", "--q", "0", "0", "0", "0", "0", "0"], "/compute_dynamics"),
 ])
 def test_no_nodes_running_is_a_clear_error(ros, command, service):
@@ -157,10 +159,16 @@ def test_no_nodes_running_is_a_clear_error(ros, command, service):
     assert "Traceback" not in result.stderr
 
 
+PUMA_FILE = ["--robot", "config/robots/puma560.yaml"]
+
+
 @pytest.mark.parametrize("args, says", [
-    (["fk", "--q", "a", "0", "0", "0", "0", "0"], "not a number"),
-    (["fk", "--q", "0", "0"], "needs 6 values"),
-    (["fk", "--q", "joint_9=0.1"], "unknown joint"),
+    (["fk", "--q", "a", "0", "0", "0", "0", "0"], "not a number"),   # no robot needed to say so
+    (["fk", "--q", "0", "0", *PUMA_FILE], "needs 6 values"),
+    (["fk", "--q", "joint_9=0.1", *PUMA_FILE], "unknown joint"),
+    (["fk", "--q", "0", "joint_2=0.1"], "not a mix"),
+    (["fk", "--q", "0", *"00000", "--robot", "config/robots/ur5.urdf", "--tip-link", "nowhere"], "tip_link"),
+    (["--namespace", "left//arm", "estop"], "--namespace"),
     (["ik", "--xyz", "1", "2"], "expected 3 arguments"),
     (["ik", "--xyz", "1", "2", "3"], "one of the arguments --rpy --quat-xyzw is required"),
     (["plan", "--method", "warp"], "invalid choice"),
@@ -197,3 +205,24 @@ def test_ctrl_c_while_waiting_is_a_clean_exit_130(ros):
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
+
+
+def test_no_robot_description_is_a_clear_error(ros):
+    """fk --q needs the joint names: without --robot they come from the suite, and no suite answers."""
+    result = run_cli(ros.env, "fk", "--q", *"000000", "--timeout", "1.5")
+    assert result.returncode == 3, result.stdout + result.stderr
+    assert "no suite answered in the root namespace" in result.stderr
+    assert "/robot_description" in result.stderr and "--robot FILE" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_help_into_a_closed_pipe_exits_quietly():
+    """`arm-suite --help | head`: the reader leaves before the help is written; exit 0, no traceback."""
+    from arm_control.nodes.cli.main import commands
+    for command in [[], *([name] for name in sorted(commands()))]:
+        proc = subprocess.Popen([ARM_SUITE, *command, "--help"], stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+        proc.stdout.close()                 # before the interpreter has even started: the write fails
+        err = proc.stderr.read()
+        assert proc.wait(timeout=60) == 0, (command, err)
+        assert "Traceback" not in err and "BrokenPipe" not in err, (command, err)

@@ -28,6 +28,7 @@ def no_traceback(result):
 
 def test_move_mode_estop_on_the_closed_loop_rig(ros):
     rig = Rig(ros)
+    ros.start("fk_publisher", {"robot": PUMA})    # its robot_description names the joints of --to
     status = []
     ros.node.create_subscription(DiagnosticStatus, "/sim_driver/status", status.append, LATCHED)
     # move: reaches the target; measured independently from /joint_states.
@@ -75,13 +76,15 @@ def test_no_node_and_bad_arguments(ros):
     for args, name in ((["estop"], "/sim_driver/emergency_stop"),
                        (["estop", "--release"], "/sim_driver/release"),
                        (["mode", "joint_pd"], "/arm_controller/set_mode"),
-                       (["move", "--to", *words(TARGET)], "/arm_controller/follow_joint_trajectory")):
+                       (["move", "--to", *words(TARGET), "--robot", PUMA],
+                        "/arm_controller/follow_joint_trajectory"),
+                       (["move", "--to", *words(TARGET)], "/robot_description")):
         result = no_traceback(run_cli(ros.env, *args, "--timeout", "1.5"))
         assert result.returncode == 3, (args, result.stderr)
         assert name in result.stderr and "arm_bringup" in result.stderr, result.stderr
     data = json.loads(run_cli(ros.env, "estop", "--timeout", "1", "--json").stdout)
     assert data["ok"] is False and data["exit_code"] == 3
-    for args, words_in_error in ((["move", "--to", "0", "1"], "--to: needs 6 values"),
+    for args, words_in_error in ((["move", "--to", "0", "1", "--robot", PUMA], "--to: needs 6 values"),
                                  (["move", "--to", *words(TARGET), "--duration", "0"], "--duration"),
                                  (["move", "--to", *words(TARGET), "--via", "x", *words(TARGET[1:])], "'x'"),
                                  (["mode", "hybrid", "--force-axes", *"002000"], "--force-axes"),

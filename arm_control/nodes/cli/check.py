@@ -39,6 +39,12 @@ def run(args):
         model = load_robot(args.file, "", args.base, args.tip, **loader_options(load_robot, args.strict))
     except (RobotDescriptionError, ValueError, OSError) as e:
         raise CliError(f"invalid robot file: {e}") from None
+    data, lines = describe(model, args.file)
+    return Result(data, "\n".join(lines))
+
+
+def describe(model, label):
+    """(JSON data, text lines) of what a node would load: frames, joints, limits, dynamics."""
     no_inertial = [j.name for j in model.joints if j.inertial is None]
     joints = []
     for k, j in enumerate(model.joints):
@@ -47,13 +53,14 @@ def run(args):
                        "lower": float(model.lower[k]), "upper": float(model.upper[k]),
                        "velocity": float(model.velocity_limits[k]),
                        "acceleration": float(model.acceleration_limits[k]),
+                       "jerk": float(model.jerk_limits[k]),
                        "effort": float(model.effort_limits[k]), "inertial": j.inertial is not None})
-    data = {"file": args.file, "name": model.name, "dh_convention": model.dh_convention,
+    data = {"file": label, "name": model.name, "dh_convention": model.dh_convention,
             "joints": joints, "base_frame": model.base_frame, "tool_frame": model.tool_frame,
             "frames": list(model.frame_names), "dynamics_ready": not no_inertial,
             "gravity": [float(g) for g in model.gravity_S]}
     w = max(len(j["name"]) for j in joints) + 2
-    lines = [f"{args.file}: valid — {model.name}, {model.n} joints, {model.dh_convention} "
+    lines = [f"{label}: valid — {model.name}, {model.n} joints, {model.dh_convention} "
              f"convention, base {model.base_frame} -> tool {model.tool_frame}",
              f"  {'joint':<{w}}{'type':<10}{'lower':>9}{'upper':>9}{'vel':>8}{'acc':>8}{'effort':>9}"]
     for j in joints:
@@ -62,5 +69,4 @@ def run(args):
     lines.append("  frames: " + ", ".join(model.frame_names))
     lines.append("  dynamics: ready (every link has inertial data)" if not no_inertial else
                  f"  dynamics: not available, no inertial data for {', '.join(no_inertial)}")
-    return Result(data, "\n".join(lines))
-
+    return data, lines

@@ -5,7 +5,6 @@ Exit codes: 0 success; 1 the suite answered with an error (or the robot file is 
 """
 import math
 import os
-import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 
@@ -29,44 +28,46 @@ class Result:
 
 # ---- arguments ------------------------------------------------------------------------------
 def add_robot_argument(parser):
-    parser.add_argument("--robot", default=None,
-                        help="robot file whose joint names label the values you give (default: "
-                             "config/robots/puma560.yaml, as the nodes)")
+    parser.add_argument("--robot", default=None, metavar="FILE",
+                        help="robot file (YAML, URDF, xacro) whose joint names label the values you give "
+                             "(default: the robot_description the running suite publishes in --namespace)")
+    parser.add_argument("--base-link", default="", metavar="LINK",
+                        help="base link of the URDF chain, when the suite runs with base_link")
+    parser.add_argument("--tip-link", default="", metavar="LINK",
+                        help="tip link of the URDF chain (needed when the URDF has several leaves a "
+                             "movable joint moves, e.g. an arm with fingers), as the suite's tip_link")
 
 
 def add_timeout_argument(parser):
     parser.add_argument("--timeout", type=float, default=DEFAULT_TIMEOUT, metavar="S",
-                        help=f"seconds to wait for the service and its answer (default {DEFAULT_TIMEOUT:g})")
+                        help=f"seconds to wait for the suite and its answer (default {DEFAULT_TIMEOUT:g})")
 
 
-def load_model(path):
-    """The RobotModel of `path` (the nodes' default when None); CliError naming the problem."""
-    from arm_kinematics.robot_description import RobotDescriptionError
-    from arm_kinematics.robot_files import DEFAULT_ROBOT, load_robot
-    try:
-        return load_robot(path or DEFAULT_ROBOT)
-    except (RobotDescriptionError, OSError, ValueError) as e:
-        raise CliError(f"--robot: {e}", USAGE) from None
+def joint_words(words, option):
+    """(names or None, values) of `--q 0.1 0.2 ...` or `--q joint_1=0.1 ...`: the checks that need
+    no robot (numbers, no mix), so a typo fails at once instead of after the suite's answer."""
+    if all("=" in w for w in words):
+        pairs = [w.split("=", 1) for w in words]
+        return [p[0] for p in pairs], [finite_float(p[1], option) for p in pairs]
+    if any("=" in w for w in words):
+        raise CliError(f"{option}: give either every value in joint order or name=value pairs, "
+                       "not a mix", USAGE)
+    return None, [finite_float(t, option) for t in words]
 
 
 def joint_values(words, option, joint_names):
     """(names, values) of `--q 0.1 0.2 ...` (model order) or `--q joint_1=0.1 joint_3=0.2`."""
-    if all("=" in w for w in words):
-        pairs = [w.split("=", 1) for w in words]
-        names, texts = [p[0] for p in pairs], [p[1] for p in pairs]
+    names, values = joint_words(words, option)
+    if names is not None:
         unknown = [n for n in names if n not in joint_names]
         if unknown:
             raise CliError(f"{option}: unknown joint(s) {', '.join(unknown)} "
                            f"(joints: {', '.join(joint_names)})", USAGE)
-    elif any("=" in w for w in words):
-        raise CliError(f"{option}: give either every value in joint order or name=value pairs, "
-                       "not a mix", USAGE)
-    else:
-        names, texts = list(joint_names), words
-        if len(words) != len(joint_names):
-            raise CliError(f"{option}: needs {len(joint_names)} values ({', '.join(joint_names)}), "
-                           f"got {len(words)}", USAGE)
-    return names, [finite_float(t, option) for t in texts]
+        return names, values
+    if len(values) != len(joint_names):
+        raise CliError(f"{option}: needs {len(joint_names)} values ({', '.join(joint_names)}), "
+                       f"got {len(values)}", USAGE)
+    return list(joint_names), values
 
 
 def finite_float(text, option):
@@ -102,18 +103,9 @@ def check_answer(response, service):
         raise CliError(f"{service} answered {error_name(code.val)} ({code.val}): {message}", FAILED)
 
 
-def unavailable_message(service, executable, timeout, kind="service"):
-    domain = os.environ.get("ROS_DOMAIN_ID", "0 (unset)")
-    scope = os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET (unset)")
-    return (f"no {service} {kind} answered within {timeout:g} s on ROS_DOMAIN_ID={domain} "
-            f"(ROS_AUTOMATIC_DISCOVERY_RANGE={scope}). Start the suite with `arm_bringup` (or "
-            f"`{executable}` alone; `ros2 run arm_suite {executable}` on a full ROS install) with the "
-            "same ROS_DOMAIN_ID, or raise --timeout. See docs/cli.md, troubleshooting.")
-
-
 @contextmanager
-def cli_node():
-    """(node, executor) in the CLI's own rclpy context, shut down on exit."""
+def cli_node(namespace="/"):
+    """(node, executor) in the CLI's own rclpy context and `namespace`, shut down on exit."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
@@ -123,7 +115,7 @@ def cli_node():
     rclpy.init(args=[], context=context, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
-        node = rclpy.create_node(f"arm_suite_cli_{os.getpid()}", context=context,
+        node = rclpy.create_node(f"arm_suite_cli_{os.getpid()}", namespace=namespace, context=context,
                                  start_parameter_services=False)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
@@ -134,16 +126,9 @@ def cli_node():
         rclpy.try_shutdown(context=context)
 
 
-def spin_until(executor, done, deadline, message):
-    """Spin until done() or the monotonic deadline (then CliError exit 3 with `message`)."""
-    while not done():
-        if time.monotonic() >= deadline:
-            raise CliError(message, UNAVAILABLE)
-        executor.spin_once(timeout_sec=0.05)
-
-
-def call_service(srv_type, service, request, timeout, executable, resend_after=3.0, settle=0.0):
-    """Send `request` to `service` and return the response; CliError (exit 3) if nobody answers.
+def call_service(srv_type, service, request, timeout, executable, resend_after=3.0, settle=0.0,
+                 namespace="/"):
+    """Send `request` to the relative `service` of `namespace`; the response, or CliError (exit 3).
 
     A request sent right after discovery can lose its response (rmw_fastrtps drops it when the
     client's reader has not matched yet, ros2/rmw_fastrtps#467); the suite's services are pure
@@ -151,23 +136,7 @@ def call_service(srv_type, service, request, timeout, executable, resend_after=3
     A service whose answer depends on what it did before (set_mode's previous mode) is called
     with resend_after=None and `settle` s of spinning after discovery, so the reader matches.
     """
-    with cli_node() as (node, executor):
-        client = node.create_client(srv_type, service)
-        deadline = time.monotonic() + timeout
-        spin_until(executor, client.service_is_ready, deadline,
-                   unavailable_message(service, executable, timeout))
-        settled = time.monotonic() + settle
-        spin_until(executor, lambda: time.monotonic() >= settled, deadline + settle, "")
-        while True:
-            future = client.call_async(request)
-            sent = time.monotonic()
-            while not future.done():
-                if time.monotonic() >= deadline:
-                    raise CliError(f"{service} did not answer within {timeout:g} s (raise --timeout)",
-                                   UNAVAILABLE)
-                if resend_after is not None and time.monotonic() - sent > resend_after:
-                    client.remove_pending_request(future)
-                    break
-                executor.spin_once(timeout_sec=0.05)
-            else:
-                return future.result()
+    from arm_control.nodes.cli._suite import Session
+    with cli_node(namespace) as (node, executor):
+        return Session(node, executor, namespace, timeout).call(srv_type, service, request, executable,
+                                                                resend_after, settle)

@@ -4,10 +4,10 @@ inverse (default): tau = M(q) qdd + V(q, qd) + G(q) + J^T F_tool; forward when -
 given: qdd from tau. Values are in the robot's joint order. --terms adds M(q), V and G.
 ros2 CLI equivalent: ros2 service call /compute_dynamics arm_interfaces/srv/ComputeDynamics "{...}"
 """
+from arm_control.nodes.cli._suite import session
 from arm_control.nodes.cli.common import (
     Result,
     add_timeout_argument,
-    call_service,
     check_answer,
     numbers,
 )
@@ -46,9 +46,9 @@ def run(args):
                                       method=args.method, compute_terms=args.terms)
     if args.wrench:
         request.tool_wrench = wrench_from_vector(args.wrench)
-    response = call_service(ComputeDynamics, "/compute_dynamics", request, args.timeout,
-                            "dynamics_server")
-    check_answer(response, "/compute_dynamics")
+    with session(args) as suite:
+        response = suite.call(ComputeDynamics, "compute_dynamics", request, "dynamics_server")
+    check_answer(response, suite.name("compute_dynamics"))
     data = {"mode": request.mode, "method": args.method, "joint_names": list(response.joint_names),
             "effort": list(response.effort), "acceleration": list(response.acceleration),
             "compute_time": response.compute_time}

@@ -5,7 +5,8 @@ The driver's ~/status (diagnostic_msgs/DiagnosticStatus) says which state it is 
 ros2 CLI equivalent: ros2 service call /sim_driver/emergency_stop std_srvs/srv/Trigger
                      ros2 service call /sim_driver/release std_srvs/srv/Trigger
 """
-from arm_control.nodes.cli.common import FAILED, CliError, Result, add_timeout_argument, call_service
+from arm_control.nodes.cli._suite import session
+from arm_control.nodes.cli.common import FAILED, CliError, Result, add_timeout_argument
 
 EXAMPLES = """\
   arm-suite estop                 # brake and latch now
@@ -22,9 +23,11 @@ def add_arguments(parser):
 def run(args):
     from std_srvs.srv import Trigger
 
-    service = "/sim_driver/release" if args.release else "/sim_driver/emergency_stop"
+    relative = "sim_driver/release" if args.release else "sim_driver/emergency_stop"
     # Trigger is idempotent here (a second stop or release changes nothing): re-sending is safe.
-    response = call_service(Trigger, service, Trigger.Request(), args.timeout, "sim_driver")
+    with session(args) as suite:
+        response = suite.call(Trigger, relative, Trigger.Request(), "sim_driver")
+    service = suite.name(relative)
     if not response.success:
         raise CliError(f"{service} refused: {response.message or 'no message'}", FAILED)
     return Result({"service": service, "message": response.message}, f"{service}: {response.message}")

@@ -5,14 +5,14 @@ position (m), quaternion (x, y, z, w) as on the ROS wire, and URDF roll-pitch-ya
 R = Rz(yaw) Ry(pitch) Rx(roll)).
 ros2 CLI equivalent: ros2 service call /compute_fk arm_interfaces/srv/ComputeFK "{...}"
 """
+from arm_control.nodes.cli._suite import session
 from arm_control.nodes.cli.common import (
     Result,
     add_robot_argument,
     add_timeout_argument,
-    call_service,
     check_answer,
     joint_values,
-    load_model,
+    joint_words,
     numbers,
 )
 
@@ -47,10 +47,13 @@ def run(args):
     request = ComputeFK.Request(fk_link_names=args.frame or [], frame_id=args.in_frame,
                                 compute_jacobian=args.jacobian)
     if args.q:
-        names, q = joint_values(args.q, "--q", load_model(args.robot).joint_names)
-        request.robot_state = JointState(name=names, position=q)
-    response = call_service(ComputeFK, "/compute_fk", request, args.timeout, "fk_publisher")
-    check_answer(response, "/compute_fk")
+        joint_words(args.q, "--q")
+    with session(args) as suite:
+        if args.q:
+            names, q = joint_values(args.q, "--q", suite.robot().model.joint_names)
+            request.robot_state = JointState(name=names, position=q)
+        response = suite.call(ComputeFK, "compute_fk", request, "fk_publisher")
+    check_answer(response, suite.name("compute_fk"))
     n = len(response.joint_names)
     frames, lines = [], []
     for k, (name, pose) in enumerate(zip(response.fk_link_names, response.pose_stamped, strict=True)):

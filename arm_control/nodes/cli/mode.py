@@ -7,15 +7,16 @@ force-controlled axes x y z rx ry rz of the constraint frame --frame (default th
 ros2 CLI equivalent: ros2 service call /arm_controller/set_mode arm_interfaces/srv/SetControlMode
                      "{mode: hybrid, force_selection: [0, 0, 1, 0, 0, 0], constraint_frame: tool}"
 """
+from arm_control.nodes.cli._suite import session
 from arm_control.nodes.cli.common import (
     USAGE,
     CliError,
     Result,
     add_timeout_argument,
-    call_service,
     check_answer,
 )
 
+SERVICE = "arm_controller/set_mode"     # relative: /arm_controller/set_mode, /left/arm_controller/...
 EXAMPLES = """\
   arm-suite mode joint_pd                                  # prints: mode computed_torque -> joint_pd
   arm-suite mode hybrid --force-axes 0 0 1 0 0 0 --frame tool
@@ -42,8 +43,9 @@ def run(args):
         axes.append(int(text))
     request = SetControlMode.Request(mode=args.mode, force_selection=axes, constraint_frame=args.frame)
     # Not re-sent: a second request would report the new mode as the previous one.
-    response = call_service(SetControlMode, "/arm_controller/set_mode", request, args.timeout,
-                            "arm_controller", resend_after=None, settle=0.5)
-    check_answer(response, "/arm_controller/set_mode")
+    with session(args) as suite:
+        response = suite.call(SetControlMode, SERVICE, request, "arm_controller", resend_after=None,
+                              settle=0.5)
+    check_answer(response, suite.name(SERVICE))
     data = {"mode": args.mode, "previous_mode": response.previous_mode, "message": response.message}
     return Result(data, f"mode {response.previous_mode} -> {args.mode}: {response.message}")

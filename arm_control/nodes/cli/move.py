@@ -12,6 +12,7 @@ ros2 CLI equivalent: ros2 action send_goal /arm_controller/follow_joint_trajecto
 """
 import time
 
+from arm_control.nodes.cli._suite import session
 from arm_control.nodes.cli.common import (
     FAILED,
     USAGE,
@@ -19,15 +20,12 @@ from arm_control.nodes.cli.common import (
     Result,
     add_robot_argument,
     add_timeout_argument,
-    cli_node,
     joint_values,
-    load_model,
+    joint_words,
     numbers,
-    spin_until,
-    unavailable_message,
 )
 
-ACTION = "/arm_controller/follow_joint_trajectory"
+ACTION = "arm_controller/follow_joint_trajectory"   # relative, as the nodes' names
 EXAMPLES = """\
   arm-suite move --to 0.5 -0.8 0.5 0.3 0.6 0.4 --duration 2
   arm-suite move --via 0.2 -0.5 0.3 0 0.4 0 --to 0.5 -0.8 0.5 0.3 0.6 0.4 --duration 4
@@ -78,47 +76,53 @@ def run(args):
 
     if not (args.duration > 0 and args.duration < 1e6):
         raise CliError(f"--duration: {args.duration:g} s must be > 0", USAGE)
-    names = list(load_model(args.robot).joint_names)
-    points = [full_point(v, "--via", names) for v in args.via or []] + [full_point(args.to, "--to", names)]
-    times = [args.duration * (k + 1) / len(points) for k in range(len(points))]
-    trajectory = JointTrajectory(joint_names=names, points=[   # stamp 0: start now
-        JointTrajectoryPoint(positions=q, time_from_start=seconds_message(t))
-        for q, t in zip(points, times, strict=True)])
-    target = points[-1]
-    with cli_node() as (node, executor):
+    for words in args.via or []:   # numbers checked before the suite is asked for the joints
+        joint_words(words, "--via")
+    joint_words(args.to, "--to")
+    with session(args) as suite:
+        action = suite.name(ACTION)
+        names = list(suite.robot().model.joint_names)
+        points = [full_point(v, "--via", names) for v in args.via or []]
+        points.append(full_point(args.to, "--to", names))
+        times = [args.duration * (k + 1) / len(points) for k in range(len(points))]
+        trajectory = JointTrajectory(joint_names=names, points=[   # stamp 0: start now
+            JointTrajectoryPoint(positions=q, time_from_start=seconds_message(t))
+            for q, t in zip(points, times, strict=True)])
+        target = points[-1]
         measured = {}
-        node.create_subscription(JointState, "/joint_states",
-                                 lambda m: measured.update(dict(zip(m.name, m.position, strict=False))), 10)
-        client = ActionClient(node, FollowJointTrajectory, ACTION)
-        deadline = time.monotonic() + args.timeout
-        spin_until(executor, client.server_is_ready, deadline,
-                   unavailable_message(ACTION, "arm_controller", args.timeout, kind="action"))
+        suite.node.create_subscription(JointState, "joint_states",
+                                       lambda m: measured.update(dict(zip(m.name, m.position, strict=False))),
+                                       10)
+        client = ActionClient(suite.node, FollowJointTrajectory, ACTION)
+        suite.spin_until(client.server_is_ready,
+                         lambda: suite.unavailable(ACTION, "arm_controller", "action"))
         sent = client.send_goal_async(FollowJointTrajectory.Goal(trajectory=trajectory))
-        spin_until(executor, sent.done, deadline, f"{ACTION} did not accept the goal within "
-                                                  f"{args.timeout:g} s (raise --timeout)")
+        suite.spin_until(sent.done, f"{action} did not accept the goal within {args.timeout:g} s "
+                                    "(raise --timeout)")
         handle = sent.result()
         if not handle.accepted:
-            raise CliError(f"{ACTION} rejected the goal", FAILED)
+            raise CliError(f"{action} rejected the goal (its log says why)", FAILED)
         if args.no_wait:
             return Result({"accepted": True, "target": target, "duration": args.duration},
                           f"goal accepted: {numbers(target)} in {args.duration:g} s (not waiting)")
         result = handle.get_result_async()
         try:
             # Lockstep simulation can run slower than real time: a generous bound, not a budget.
-            spin_until(executor, result.done, time.monotonic() + args.timeout + 10 * args.duration,
-                       f"{ACTION} sent no result within {args.timeout + 10 * args.duration:g} s")
+            bound = args.timeout + 10 * args.duration
+            suite.spin_until(result.done, f"{action} sent no result within {bound:g} s",
+                             time.monotonic() + bound)
         except KeyboardInterrupt:
             cancel = handle.cancel_goal_async()
             until = time.monotonic() + 2.0   # report the interrupt even if the cancel is not confirmed
             while not cancel.done() and time.monotonic() < until:
-                executor.spin_once(timeout_sec=0.05)
+                suite.executor.spin_once(timeout_sec=0.05)
             raise
         answer = result.result().result
         measured.clear()          # a state measured after the result (none: no final error)
         # Up to 5 s (or --timeout): a loaded machine can hold the next state back for seconds.
         until = time.monotonic() + min(args.timeout, 5.0)
         while answer.error_code == 0 and len(measured) < len(names) and time.monotonic() < until:
-            executor.spin_once(timeout_sec=0.05)
+            suite.executor.spin_once(timeout_sec=0.05)
     error = None
     if all(n in measured for n in names):
         error = [t - measured[n] for t, n in zip(target, names, strict=True)]
@@ -127,7 +131,7 @@ def run(args):
             "target": target, "final_error": error}
     if answer.error_code != 0:
         message = answer.error_string or "no message"
-        raise CliError(f"{ACTION} answered {code} ({answer.error_code}): {message}", FAILED)
+        raise CliError(f"{action} answered {code} ({answer.error_code}): {message}", FAILED)
     text = f"{code}: {answer.error_string or 'reached'}"
     if error is not None:
         text += f"\nfinal error (target - measured) [rad | m]  {numbers(error)}"

@@ -5,16 +5,16 @@ waypoints are --to (repeatable, joint order or NAME=VALUE); Cartesian waypoints 
 --method cartesian_line are --pose X Y Z QX QY QZ QW (repeatable, base frame {B}).
 ros2 CLI equivalent: ros2 service call /plan_trajectory arm_interfaces/srv/PlanTrajectory "{...}"
 """
+from arm_control.nodes.cli._suite import session
 from arm_control.nodes.cli.common import (
     USAGE,
     CliError,
     Result,
     add_robot_argument,
     add_timeout_argument,
-    call_service,
     check_answer,
     joint_values,
-    load_model,
+    joint_words,
     numbers,
 )
 
@@ -61,26 +61,30 @@ def run(args):
                                      velocity_scaling=args.velocity_scaling,
                                      acceleration_scaling=args.acceleration_scaling,
                                      sample_period=args.sample_period)
-    model = load_model(args.robot) if (args.start or args.to) else None
-    if args.start:
-        names, q = joint_values(args.start, "--from", model.joint_names)
-        request.start_state = JointState(name=names, position=q)
-    for k, words in enumerate(args.to):
-        names, q = joint_values(words, f"--to #{k + 1}", model.joint_names)
-        if k == 0:
-            request.joint_names = names
-        elif names != list(request.joint_names):
-            raise CliError(f"--to #{k + 1}: name the same joints in the same order as --to #1", USAGE)
-        request.joint_waypoints.append(JointTrajectoryPoint(positions=q))
     for x, y, z, qx, qy, qz, qw in args.pose:
         pose = PoseStamped()
         pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = x, y, z
         o = pose.pose.orientation
         o.x, o.y, o.z, o.w = qx, qy, qz, qw
         request.pose_waypoints.append(pose)
-    response = call_service(PlanTrajectory, "/plan_trajectory", request, args.timeout,
-                            "trajectory_server")
-    check_answer(response, "/plan_trajectory")
+    for k, words in enumerate(args.to):   # numbers checked before the suite is asked for the joints
+        joint_words(words, f"--to #{k + 1}")
+    if args.start:
+        joint_words(args.start, "--from")
+    with session(args) as suite:
+        joint_names = suite.robot().model.joint_names if (args.start or args.to) else None
+        if args.start:
+            names, q = joint_values(args.start, "--from", joint_names)
+            request.start_state = JointState(name=names, position=q)
+        for k, words in enumerate(args.to):
+            names, q = joint_values(words, f"--to #{k + 1}", joint_names)
+            if k == 0:
+                request.joint_names = names
+            elif names != list(request.joint_names):
+                raise CliError(f"--to #{k + 1}: name the same joints in the same order as --to #1", USAGE)
+            request.joint_waypoints.append(JointTrajectoryPoint(positions=q))
+        response = suite.call(PlanTrajectory, "plan_trajectory", request, "trajectory_server")
+    check_answer(response, suite.name("plan_trajectory"))
     trajectory = response.trajectory
     points = trajectory.points
     times = [p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in points]
