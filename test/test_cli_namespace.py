@@ -12,12 +12,11 @@ from closed_loop_rig import LOCKSTEP, PUMA, Q0
 from rclpy.action import ActionClient
 from robot_samples import ROBOTS
 from sensor_msgs.msg import JointState
-from test_cli import ok_json, run_cli, words
+from test_cli import ok_json, pose_matrix, run_cli, words
 
 from arm_control.nodes.trajectory_action import FollowJointTrajectory
 from arm_dynamics import inverse_dynamics
 from arm_kinematics import RobotModel
-from arm_kinematics.quaternions import matrix_from_quaternion_wxyz
 from arm_kinematics.rotations import fixed_xyz_from_matrix
 
 TODAY = ["-r", "__ns:=/left"]
@@ -67,14 +66,6 @@ def test_driver_and_controller_in_left_with_todays_names(ros):
     # /left/joint_states; today nothing in /left publishes joint_states, so it only says none came)
     err = failed(run_cli(ros.env, "--namespace", "left", "move", "--to", *words(TARGET), "--timeout", "3"))
     assert "no suite answered in namespace /left" in err and "/left/robot_description" in err
-
-
-def pose_matrix(frame):
-    x, y, z, w = frame["orientation_xyzw"]
-    T = np.eye(4)
-    T[:3, :3] = matrix_from_quaternion_wxyz([w, x, y, z])
-    T[:3, 3] = frame["position"]
-    return T
 
 
 def test_kinematics_and_dynamics_of_a_renamed_suite_in_left(ros):

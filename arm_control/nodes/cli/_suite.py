@@ -171,6 +171,23 @@ def load_robot_text(urdf, topic, base_link="", tip_link=""):
                        "--tip-link, or give --robot FILE)", USAGE) from None
 
 
+def call_with_state(args, srv_type, service, request, executable, words, option, field):
+    """Call `service` with `request.<field>` = the JointState of `--option words` (if given), its
+    names from the suite's robot; CliError (exit 1) unless the answer is SUCCESS."""
+    from sensor_msgs.msg import JointState
+
+    from arm_control.nodes.cli.common import check_answer, joint_values, joint_words
+    if words:
+        joint_words(words, option)     # a typo fails before any wait
+    with session(args) as suite:
+        if words:
+            names, q = joint_values(words, option, suite.robot().model.joint_names)
+            setattr(request, field, JointState(name=names, position=q))
+        response = suite.call(srv_type, service, request, executable)
+    check_answer(response, suite.name(service))
+    return response
+
+
 @contextmanager
 def session(args, timeout=None):
     """A Session in args.namespace (the CLI's own rclpy context), shut down on exit."""

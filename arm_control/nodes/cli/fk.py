@@ -5,14 +5,11 @@ position (m), quaternion (x, y, z, w) as on the ROS wire, and URDF roll-pitch-ya
 R = Rz(yaw) Ry(pitch) Rx(roll)).
 ros2 CLI equivalent: ros2 service call /compute_fk arm_interfaces/srv/ComputeFK "{...}"
 """
-from arm_control.nodes.cli._suite import session
+from arm_control.nodes.cli._suite import call_with_state
 from arm_control.nodes.cli.common import (
     Result,
     add_robot_argument,
     add_timeout_argument,
-    check_answer,
-    joint_values,
-    joint_words,
     numbers,
 )
 
@@ -39,21 +36,14 @@ def add_arguments(parser):
 
 def run(args):
     from arm_interfaces.srv import ComputeFK
-    from sensor_msgs.msg import JointState
 
     from arm_kinematics.nodes.conversions import transform_from_pose
     from arm_kinematics.rotations import fixed_xyz_from_matrix
 
     request = ComputeFK.Request(fk_link_names=args.frame or [], frame_id=args.in_frame,
                                 compute_jacobian=args.jacobian)
-    if args.q:
-        joint_words(args.q, "--q")
-    with session(args) as suite:
-        if args.q:
-            names, q = joint_values(args.q, "--q", suite.robot().model.joint_names)
-            request.robot_state = JointState(name=names, position=q)
-        response = suite.call(ComputeFK, "compute_fk", request, "fk_publisher")
-    check_answer(response, suite.name("compute_fk"))
+    response = call_with_state(args, ComputeFK, "compute_fk", request, "fk_publisher", args.q, "--q",
+                               "robot_state")
     n = len(response.joint_names)
     frames, lines = [], []
     for k, (name, pose) in enumerate(zip(response.fk_link_names, response.pose_stamped, strict=True)):

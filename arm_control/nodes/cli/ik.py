@@ -4,16 +4,13 @@ The goal is --xyz (m) with --rpy (rad, URDF roll-pitch-yaw: R = Rz(yaw) Ry(pitch
 --quat-xyzw (the ROS order). The seed defaults to the server's latest /joint_states.
 ros2 CLI equivalent: ros2 service call /compute_ik arm_interfaces/srv/ComputeIK "{target: ...}"
 """
-from arm_control.nodes.cli._suite import session
+from arm_control.nodes.cli._suite import call_with_state
 from arm_control.nodes.cli.common import (
     USAGE,
     CliError,
     Result,
     add_robot_argument,
     add_timeout_argument,
-    check_answer,
-    joint_values,
-    joint_words,
     numbers,
 )
 
@@ -48,7 +45,6 @@ def add_arguments(parser):
 def run(args):
     from arm_interfaces.srv import ComputeIK
     from geometry_msgs.msg import PoseStamped
-    from sensor_msgs.msg import JointState
 
     from arm_kinematics.nodes.conversions import pose_from_transform
     from arm_kinematics.transforms import transform_from_xyz_rpy
@@ -67,14 +63,8 @@ def run(args):
                                 solver=args.solver)
     request.timeout.sec = int(args.solve_timeout)
     request.timeout.nanosec = int(round((args.solve_timeout % 1.0) * 1e9)) % 1_000_000_000
-    if args.seed:
-        joint_words(args.seed, "--seed")
-    with session(args) as suite:
-        if args.seed:
-            names, q = joint_values(args.seed, "--seed", suite.robot().model.joint_names)
-            request.seed = JointState(name=names, position=q)
-        response = suite.call(ComputeIK, "compute_ik", request, "ik_server")
-    check_answer(response, suite.name("compute_ik"))
+    response = call_with_state(args, ComputeIK, "compute_ik", request, "ik_server", args.seed, "--seed",
+                               "seed")
     solutions = [list(s.position) for s in response.solutions] or [list(response.solution.position)]
     data = {"joint_names": list(response.solution.name), "solution": list(response.solution.position),
             "solutions": solutions, "solver_used": response.solver_used,
