@@ -216,13 +216,15 @@ def test_no_robot_description_is_a_clear_error(ros):
     assert "Traceback" not in result.stderr
 
 
-def test_help_into_a_closed_pipe_exits_quietly():
-    """`arm-suite --help | head`: the reader leaves before the help is written; exit 0, no traceback."""
+def test_output_into_a_closed_pipe_exits_quietly(robot_path):
+    """`arm-suite --help | head`: the reader leaves before anything is written; the command's own
+    exit code, no traceback: --help of every command, a result, and a --json error."""
     from arm_control.nodes.cli.main import commands
-    for command in [[], *([name] for name in sorted(commands()))]:
-        proc = subprocess.Popen([ARM_SUITE, *command, "--help"], stdout=subprocess.PIPE,
-                                stderr=subprocess.PIPE, text=True)
+    runs = [([*command, "--help"], 0) for command in [[], *([name] for name in sorted(commands()))]]
+    runs += [(["check", robot_path("puma560")], 0), (["check", "nowhere.yaml", "--json"], 1)]
+    for argv, code in runs:
+        proc = subprocess.Popen([ARM_SUITE, *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         proc.stdout.close()                 # before the interpreter has even started: the write fails
         err = proc.stderr.read()
-        assert proc.wait(timeout=60) == 0, (command, err)
-        assert "Traceback" not in err and "BrokenPipe" not in err, (command, err)
+        assert proc.wait(timeout=60) == code, (argv, err)
+        assert "Traceback" not in err and "BrokenPipe" not in err, (argv, err)

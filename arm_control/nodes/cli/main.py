@@ -126,7 +126,11 @@ def json_safe(value):
 def fail(args, message, code):
     print(f"arm-suite {args.command}: error: {message}", file=sys.stderr)
     if args.json:
-        print(json.dumps({"ok": False, "error": message, "exit_code": code}))
+        try:
+            print(json.dumps({"ok": False, "error": message, "exit_code": code}))
+        except BrokenPipeError:
+            pass
+        quiet_flush()
     return code if code else USAGE
 
 
