@@ -73,7 +73,7 @@ class Session:
         return f" in namespace {self.namespace}" if self.namespace != "/" else ""
 
     def elsewhere(self, relative, kind):
-        """' It exists as /right/compute_ik (--namespace right?).' for a name of another namespace."""
+        """' It exists elsewhere: /right/compute_ik (--namespace /right).' when another namespace has it."""
         if kind == "service":
             names = [n for n, _ in self.node.get_service_names_and_types()]
         elif kind == "action":
