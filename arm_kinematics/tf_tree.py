@@ -30,15 +30,18 @@ class TreeTransform:
 
 
 class TransformTree:
-    """Static and moving transforms of a URDF tree, for a model's joints."""
+    """Static and moving transforms of a URDF tree, for a model's joints.
 
-    def __init__(self, urdf_xml, joint_names):
+    frame_prefix: put before every link name (robot_state_publisher's frame_prefix), so that two
+    robots with the same URDF keep their frames apart on one /tf."""
+
+    def __init__(self, urdf_xml, joint_names, frame_prefix=""):
         u = _Urdf(urdf_xml)
         index = {name: i for i, name in enumerate(joint_names)}
         self.static, self.moving = [], []
         for name, el in u.joints.items():
             kind = el.get("type")
-            parent, child = el.find("parent").get("link"), el.find("child").get("link")
+            parent, child = (frame_prefix + el.find(end).get("link") for end in ("parent", "child"))
             origin = u.origin(el, f"joint[{name}]")
             if kind == "fixed":
                 self.static.append(TreeTransform(parent, child, origin))

@@ -55,7 +55,7 @@ class TrajectoryPlanner(Node):
         self.on_parameters(vars(declare_parameters(self, PARAMETERS)))
         self.latest = None
         subscribe_joint_states(self, self.model, self.on_joint_state)
-        self.create_service(PlanTrajectory, "/plan_trajectory", self.on_plan)
+        self.create_service(PlanTrajectory, "plan_trajectory", self.on_plan)
         follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS):], self.on_parameters)
         self.get_logger().info(f"{self.model.name}: serving /plan_trajectory")
 

@@ -42,7 +42,7 @@ class Dynamics(Node):
         np.seterr(all="ignore")
         self.zeros.setflags(write=False)     # the shared empty velocity/acceleration: never modified
         state_space_terms(self.model, zeros, zeros)
-        self.create_service(ComputeDynamics, "/compute_dynamics", self.on_compute_dynamics)
+        self.create_service(ComputeDynamics, "compute_dynamics", self.on_compute_dynamics)
         self.get_logger().info(f"{self.model.name}: serving /compute_dynamics")
 
     def order(self, joint_names):

@@ -44,8 +44,11 @@ from arm_kinematics.transforms import inverse_transform
 # tf2_ros' broadcaster QoS: /tf keep-last 100 reliable; /tf_static one latched message.
 TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 
-PARAMETERS = ROBOT_PARAMETERS + (
-    Parameter("publish_link_poses", True, "Publish /link_poses (every link frame) on each joint state"),
+FRAME_PREFIX = Parameter("frame_prefix", "", "Prefix of every frame id this node publishes (/tf, /tf_static "
+                         "and the headers of tool_pose, tool_twist, link_poses), as robot_state_publisher's: "
+                         "'left/' keeps two arms apart on the one global /tf", read_only=True)
+PARAMETERS = ROBOT_PARAMETERS + (FRAME_PREFIX,
+    Parameter("publish_link_poses", True, "Publish link_poses (every link frame) on each joint state"),
 )
 
 
@@ -54,25 +57,28 @@ class ForwardKinematics(Node):
         super().__init__("forward_kinematics")
         self.model = declare_robot(self)     # also sets self.robot_urdf
         self.backend = KinematicsBackend(self.model)    # Pinocchio: the fast single-call path
-        self.publish_link_poses = declare_parameters(self, PARAMETERS).publish_link_poses
+        p = declare_parameters(self, PARAMETERS)
+        self.publish_link_poses, prefix = p.publish_link_poses, p.frame_prefix
+        self.base_frame_id = prefix + self.model.base_frame
         self.frame_names = frozenset(self.model.frame_names)
-        self.pose_pub = self.create_publisher(PoseStamped, "/tool_pose", RELIABLE_PUBLISHER)
-        self.twist_pub = self.create_publisher(TwistStamped, "/tool_twist", RELIABLE_PUBLISHER)
-        self.links_pub = self.create_publisher(PoseArray, "/link_poses", RELIABLE_PUBLISHER)
+        self.pose_pub = self.create_publisher(PoseStamped, "tool_pose", RELIABLE_PUBLISHER)
+        self.twist_pub = self.create_publisher(TwistStamped, "tool_twist", RELIABLE_PUBLISHER)
+        self.links_pub = self.create_publisher(PoseArray, "link_poses", RELIABLE_PUBLISHER)
         self.tf_pub = self.create_publisher(TFMessage, "/tf", TF_QOS)
         self.tf_static_pub = self.create_publisher(TFMessage, "/tf_static", LATCHED)
-        self.description_pub = self.create_publisher(String, "/robot_description", LATCHED)
+        self.description_pub = self.create_publisher(String, "robot_description", LATCHED)
         self.description_pub.publish(String(data=self.robot_urdf))
-        self.tree = TransformTree(self.robot_urdf, self.model.joint_names)
+        self.tree = TransformTree(self.robot_urdf, self.model.joint_names, prefix)
         now = self.get_clock().now().to_msg()
         self.tf_static_pub.publish(TFMessage(transforms=[
             transform_stamped(now, parent, child, T) for parent, child, T in self.tree.static_transforms()]))
         self.latest_q = None
         subscribe_joint_states(self, self.model, self.on_joint_state)
-        self.create_service(ComputeFK, "/compute_fk", self.on_compute_fk)
-        follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS):], self.on_parameters)
-        self.get_logger().info(f"{self.model.name}: publishing /tf, /tf_static, /tool_pose, /tool_twist, "
-                               "/link_poses")
+        self.create_service(ComputeFK, "compute_fk", self.on_compute_fk)
+        follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS) + 1:], self.on_parameters)
+        self.get_logger().info(f"{self.model.name}: publishing /tf, /tf_static, tool_pose, tool_twist, "
+                               f"link_poses in {self.get_namespace()}"
+                               + (f", frames prefixed {prefix!r}" if prefix else ""))
 
     def on_parameters(self, values):
         self.publish_link_poses = values["publish_link_poses"]
@@ -81,7 +87,7 @@ class ForwardKinematics(Node):
     def on_joint_state(self, msg, q, qd):
         self.latest_q = q
         tool = PoseStamped()
-        tool.header.stamp, tool.header.frame_id = msg.header.stamp, self.model.base_frame
+        tool.header.stamp, tool.header.frame_id = msg.header.stamp, self.base_frame_id
         tool.pose = pose_from_xyz_quat_xyzw(self.backend.tool_pose_xyz_quat_xyzw(q))
         self.pose_pub.publish(tool)
         if qd is not None:

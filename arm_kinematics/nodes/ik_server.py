@@ -66,7 +66,7 @@ class InverseKinematics(Node):
         mid = 0.5 * (self.model.lower + self.model.upper)
         solve_ik(self.model, self.model.fk(mid), seed=mid)   # first call builds caches: not in a request
         subscribe_joint_states(self, self.model, self.on_joint_state)
-        self.create_service(ComputeIK, "/compute_ik", self.on_compute_ik)
+        self.create_service(ComputeIK, "compute_ik", self.on_compute_ik)
         follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS):], self.on_parameters, timeouts_problem)
         self.get_logger().info(f"{self.model.name}: serving /compute_ik")
 

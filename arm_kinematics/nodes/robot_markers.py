@@ -41,7 +41,7 @@ class RobotMarkers(Node):
         self.on_parameters(vars(declare_parameters(self, PARAMETERS)))
         self.last = -float("inf")
         # Keep-last 10: a viewer wants the newest arm, and a MarkerArray is large (no 1,000-deep history).
-        self.pub = self.create_publisher(MarkerArray, "/robot_markers", RELIABLE)
+        self.pub = self.create_publisher(MarkerArray, "robot_markers", RELIABLE)
         subscribe_joint_states(self, self.model, self.on_joint_state)
         follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS):], self.on_parameters)
         self.get_logger().info(f"{self.model.name}: publishing /robot_markers")
