@@ -29,7 +29,13 @@ from arm_kinematics.robot_description import (
     RobotDescriptionError,
     inertia_matrix_from_urdf_entries,
 )
-from arm_kinematics.transforms import matrix_from_rpy_urdf, transform_from_xyz_rpy  # noqa: F401 (doctest)
+from arm_kinematics.transforms import transform_from_xyz_rpy
+from arm_kinematics.urdf_frames import format_numbers as _fmt
+from arm_kinematics.urdf_frames import (  # noqa: F401 (public names here too: tf_tree, the tests)
+    rotation_aligning_z,
+    rpy_from_matrix_urdf,
+)
+from arm_kinematics.urdf_visuals import add_stick_visuals
 
 _MOVABLE = ("revolute", "continuous", "prismatic")
 
@@ -48,38 +54,6 @@ class UrdfJointSpec:
     child_link: str = ""
     inertial: Optional[Inertial] = None
     actuator: Optional[Actuator] = None
-
-
-def rotation_aligning_z(axis):
-    """A rotation A with A ẑ = axis (unit), exact permutations/signs for ±x, ±y, ±z.
-
-    >>> rotation_aligning_z(np.array([1.0, 0.0, 0.0])) @ [0.0, 0.0, 1.0]
-    array([1., 0., 0.])
-    """
-    z = np.asarray(axis, dtype=float)
-    helper = np.zeros(3)
-    helper[int(np.argmin(np.abs(z)))] = 1.0       # the basis vector least along the axis
-    x = helper - (helper @ z) * z
-    x /= np.linalg.norm(x)
-    return np.column_stack((x, np.cross(z, x), z))
-
-
-def rpy_from_matrix_urdf(R):
-    """URDF rpy of R = Rz(yaw) Ry(pitch) Rx(roll), accurate at and near pitch = ±π/2.
-
-    Yaw first, then roll and pitch from Rz(yaw)ᵀ R, so an ill-determined yaw near gimbal lock is
-    absorbed by roll and the matrix is reproduced to rounding.
-
-    >>> np.round(rpy_from_matrix_urdf(matrix_from_rpy_urdf([0.1, -0.2, 0.3])), 12)
-    array([ 0.1, -0.2,  0.3])
-    """
-    yaw = math.atan2(R[1, 0], R[0, 0])
-    c, s = math.cos(yaw), math.sin(yaw)
-    r00 = c * R[0, 0] + s * R[1, 0]
-    r11, r12 = c * R[1, 1] - s * R[0, 1], c * R[1, 2] - s * R[0, 2]
-    pitch = math.atan2(-R[2, 0], r00)
-    roll = math.atan2(-r12, r11)
-    return np.array([roll, pitch, yaw])
 
 
 # ---- reading ------------------------------------------------------------------------------
@@ -305,10 +279,6 @@ def chain_from_urdf(path_or_xml, base_link=None, tip_link=None):
 
 
 # ---- writing ------------------------------------------------------------------------------
-def _fmt(values):
-    return " ".join(repr(float(v)) for v in np.atleast_1d(values))
-
-
 def _origin(parent, T):
     ET.SubElement(parent, "origin", xyz=_fmt(T[:3, 3]), rpy=_fmt(rpy_from_matrix_urdf(T[:3, :3])))
 
@@ -374,7 +344,6 @@ def urdf_from_model(model):
         ET.SubElement(robot, "link", name=model.tool_frame)
         last = f"link_{model.n}"
         _fixed(robot, f"{last}_to_{model.tool_frame}", last, model.tool_frame, model.N_T_T)
-    from arm_kinematics.urdf_visuals import add_stick_visuals
     add_stick_visuals(robot)        # so RViz / Foxglove draw it; readers of dynamics ignore them
     ET.indent(robot)
     return '<?xml version="1.0"?>\n' + ET.tostring(robot, encoding="unicode") + "\n"

@@ -8,7 +8,8 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from arm_kinematics.urdf import _fmt, rotation_aligning_z, rpy_from_matrix_urdf
+from arm_kinematics.urdf_frames import format_numbers as _fmt
+from arm_kinematics.urdf_frames import rotation_aligning_z, rpy_from_matrix_urdf
 
 STICK_RADIUS = 0.015    # m
 
