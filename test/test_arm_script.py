@@ -1,8 +1,12 @@
 """The ./arm entry point: idempotent set-up, and clear messages for missing prerequisites."""
 import os
 import pathlib
+import re
+import shutil
 import subprocess
 import time
+
+import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 ARM = str(ROOT / "arm")
@@ -65,3 +69,73 @@ def test_env_twice_adds_each_path_entry_once():
     venv = str(ROOT / ".venv")
     assert path.split(":") == [venv + "/bin", "/usr/bin", "/bin"]
     assert ament.split(":") == [venv, "/opt/other"]
+
+
+# ---- the set-up's per-step stamps (tools/arm_setup.sh), on a copy of the checkout's inputs ----
+def step_keys(root):
+    """Each set-up step's input key for the checkout copy `root` (no ROS install on the path)."""
+    script = f"""
+        ROOT={root}; VENV={root}/.venv; UPSTREAM_INTERFACES=(tf2_msgs control_msgs)
+        say() {{ :; }}; die() {{ echo "$*" >&2; exit 1; }}; system_has_package() {{ return 1; }}
+        PYTHON_VERSION="Python 3.11.7"
+        source {ROOT}/tools/arm_setup.sh
+        for name in tf2_msgs control_msgs; do
+            echo "$name $(interface_inputs $name $ROOT/interfaces/upstream/$name)"; done
+        echo "arm_interfaces $(interface_inputs arm_interfaces $ROOT/interfaces)"
+        echo "wheels $(wheels_inputs)"; echo "patch $(patch_inputs)"; echo "arm_suite $(suite_inputs)"
+    """
+    result = subprocess.run(["bash", "-c", script], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    return dict(line.split() for line in result.stdout.splitlines())
+
+
+@pytest.fixture
+def inputs_copy(tmp_path):
+    root = tmp_path / "checkout"
+    for name in ("interfaces", "tools", "resource"):
+        shutil.copytree(ROOT / name, root / name)
+    shutil.copytree(ROOT / "arm_kinematics" / "_native", root / "arm_kinematics" / "_native",
+                    ignore=shutil.ignore_patterns("*.so", "__pycache__"))
+    for name in ("requirements.txt", "setup.py", "setup.cfg", "package.xml"):
+        shutil.copy(ROOT / name, root / name)
+    return root
+
+
+def append(path, text):
+    with open(path, "a") as f:
+        f.write(text)
+
+
+@pytest.mark.parametrize("edit, redone", [
+    (lambda r: append(r / "requirements.txt", "\nmore-itertools==10.8.0\n"), {"wheels", "patch"}),
+    (lambda r: (r / "requirements.txt").write_text(
+        (r / "requirements.txt").read_text().replace("ros-jazzy-rclpy==7.1.6", "ros-jazzy-rclpy==7.1.7")),
+     {"wheels", "patch", "tf2_msgs", "control_msgs", "arm_interfaces"}),
+    (lambda r: append(r / "interfaces/msg/ErrorCode.msg", "\n# a comment\n"), {"arm_interfaces"}),
+    (lambda r: append(r / "interfaces/upstream/control_msgs/msg/JointTolerance.msg", "\n# a comment\n"),
+     {"control_msgs"}),
+    (lambda r: append(r / "tools/rosidl_python_only.cmake", "\n# a comment\n"),
+     {"tf2_msgs", "control_msgs", "arm_interfaces"}),
+    (lambda r: append(r / "arm_kinematics/_native/chain.cpp", "\n// a comment\n"), {"arm_suite"}),
+], ids=["other pin", "ROS pin", "arm_interfaces msg", "control_msgs msg", "build recipe", "kernel"])
+def test_an_edit_redoes_only_the_steps_built_from_it(inputs_copy, edit, redone):
+    before = step_keys(inputs_copy)
+    edit(inputs_copy)
+    after = step_keys(inputs_copy)
+    assert {step for step in before if before[step] != after[step]} == redone
+
+
+def test_the_step_times_are_printed_one_per_step_in_order():
+    script = f"""
+        say() {{ printf '[arm] %s\\n' "$*"; }}; ROOT={ROOT}; VENV=/nonexistent
+        source {ROOT}/tools/arm_setup.sh
+        SETUP_TIMES="$(mktemp -d)"; SETUP_START="$(now)"
+        timed arm_suite true; timed wheels sleep 0.2; print_step_times; rm -rf "$SETUP_TIMES"
+    """
+    result = subprocess.run(["bash", "-c", script], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    steps, total = result.stdout.splitlines()
+    step = r"(\d+\.\d) s \(CPU \d+\.\d s\)"
+    match = re.fullmatch(rf"\[arm\] set-up: wheels {step}, arm_suite {step}", steps)
+    assert match and float(match.group(1)) >= 0.2, steps
+    assert re.fullmatch(r"\[arm\] set-up: \d+\.\d s wall, CPU \(user\+sys\) \d+\.\d s", total), total
