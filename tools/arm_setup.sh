@@ -91,7 +91,7 @@ print_step_times() {
         [ -f "$SETUP_TIMES/$step" ] && line="${line:+$line, }$step $(cat "$SETUP_TIMES/$step")"
     done
     children_cpu cpu
-    say "set-up: $line"
+    [ -z "$line" ] || say "set-up: $line"
     say "set-up: $(seconds_since "$SETUP_START") s wall, CPU (user+sys) ${cpu} s${SIDE_BY_SIDE:+ ($SIDE_BY_SIDE side by side)}"
 }
 
