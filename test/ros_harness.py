@@ -99,8 +99,9 @@ class RosGraph:
         self.executor.add_node(self.node)
 
     # ---- processes ----------------------------------------------------------------------
-    def start(self, executable, params=None, ros_args=(), args=()):
-        """Start `executable` (from the venv) with `-p name:=value` for each parameter."""
+    def start(self, executable, params=None, ros_args=(), args=(), env=None):
+        """Start `executable` (from the venv) with `-p name:=value` for each parameter; `env`:
+        variables added to the graph's environment (e.g. ARM_EXECUTOR)."""
         cmd = [os.path.join(VENV_BIN, executable), *args]
         ros = list(ros_args)
         for key, value in (params or {}).items():
@@ -109,8 +110,8 @@ class RosGraph:
             cmd += ["--ros-args", *ros]
         log_path = os.path.join(self.log_dir, f"{executable}-{len(self.processes)}.log")
         log = open(log_path, "w")
-        popen = WatchedPopen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT,
-                                 start_new_session=True)
+        popen = WatchedPopen(cmd, env=dict(self.env, **(env or {})), stdout=log,
+                             stderr=subprocess.STDOUT, start_new_session=True)
         log.close()
         proc = NodeProcess(executable, popen, log_path)
         self.processes.append(proc)

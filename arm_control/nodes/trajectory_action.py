@@ -3,8 +3,9 @@
 All of this runs outside the control loop: a goal is validated here
 (arm_control.trajectory_execution.validate_goal) and handed to the loop through its buffer; a
 50 Hz pump publishes feedback from the loop's latest snapshot, forwards cancel requests, and
-finishes goals whose outcome the loop reported. The execute callback is a coroutine awaiting its
-outcome, so a single-threaded executor serves the loop and any number of goals.
+finishes goals whose outcome the loop reported. A goal is started by the execute callback and
+finished by the pump (DeferredResultActionServer): nothing waits, so the one executor thread
+serves the loop's /joint_states and any number of goals.
 
 Result codes follow control_msgs (and ROS 1's joint_trajectory_controller): an invalid goal is
 accepted and then aborted with INVALID_GOAL / INVALID_JOINTS / OLD_HEADER_TIMESTAMP and a message
@@ -15,7 +16,6 @@ INVALID_GOAL and "replaced by a new goal", as ros2_controllers does.
 from control_msgs.action import FollowJointTrajectory
 from control_msgs.msg import JointTolerance  # noqa: F401  (re-exported for clients)
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.task import Future
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from arm_control.trajectory_execution import (
@@ -54,15 +54,46 @@ def point(q, qd, qdd=None):
     return p
 
 
+class DeferredResultActionServer(ActionServer):
+    """An ActionServer whose execute callback only starts a goal; ``finish`` ends it later.
+
+    rclpy runs an execute callback as a task and takes what it returns as the result. Our goals
+    last seconds and their outcome comes from the loop, so that callback would have to block the
+    executor thread that runs the loop (a deadlock) or be a coroutine awaiting a Future, which
+    rclpy 7.1.6's EventsExecutor resumes by re-queueing the task at once, again and again: one
+    core busy while any goal runs (measured: 0.93 s of CPU in 1.5 s, against 0.01 s with the
+    SingleThreadedExecutor). ``finish`` does what rclpy's ``_execute_goal`` does once the callback
+    returned (rclpy 7.1.6, the only rclpy of these wheels; test_closed_loop_action.py covers it).
+    """
+
+    def notify_execute(self, goal_handle, execute_callback):
+        execute_callback = execute_callback or self._execute_callback
+        if execute_callback is None:
+            return
+        try:
+            execute_callback(goal_handle)
+        except Exception:
+            self.finish(goal_handle, self._action_type.Result())     # aborted, not left hanging
+            raise
+
+    def finish(self, goal_handle, result):
+        """Send `result`; a goal the caller left active is aborted (as rclpy does)."""
+        if goal_handle.is_active:
+            goal_handle.abort()
+        response = self._action_type.Impl.GetResultService.Response()
+        response.status, response.result = goal_handle.status, result
+        self._result_futures[bytes(goal_handle.goal_id.uuid)].set_result(response)
+
+
 class TrajectoryInterface:
     """The action server and the topic; ``node`` gives the model, loop, clock and defaults."""
 
     def __init__(self, node):
         self.node = node
-        self.goals = {}           # token -> (goal_handle, Future)
-        self.server = ActionServer(node, FollowJointTrajectory, "~/follow_joint_trajectory",
-                                   execute_callback=self.execute, goal_callback=lambda _: GoalResponse.ACCEPT,
-                                   cancel_callback=lambda _: CancelResponse.ACCEPT)
+        self.goals = {}           # token -> goal_handle, while the goal runs
+        self.server = DeferredResultActionServer(
+            node, FollowJointTrajectory, "~/follow_joint_trajectory", execute_callback=self.start,
+            goal_callback=lambda _: GoalResponse.ACCEPT, cancel_callback=lambda _: CancelResponse.ACCEPT)
         node.create_subscription(JointTrajectory, "~/joint_trajectory", self.on_topic, 10)
         node.create_timer(PUMP_PERIOD, self.pump)
 
@@ -80,9 +111,8 @@ class TrajectoryInterface:
         except GoalRejected as e:
             self.node.get_logger().warn(f"refused ~/joint_trajectory (code {e.code}): {e}")
 
-    async def execute(self, goal_handle):
+    def start(self, goal_handle):
         request = goal_handle.request
-        result = FollowJointTrajectory.Result()
         try:
             goal = goal_from_message(request.trajectory, request.path_tolerance, request.goal_tolerance,
                                      request.goal_time_tolerance, len(request.multi_dof_trajectory.points))
@@ -90,14 +120,15 @@ class TrajectoryInterface:
         except GoalRejected as e:
             self.node.get_logger().warn(f"goal refused (code {e.code}): {e}")
             goal_handle.abort()
-            result.error_code, result.error_string = e.code, str(e)
-            return result
+            self.server.finish(goal_handle, FollowJointTrajectory.Result(error_code=e.code,
+                                                                         error_string=str(e)))
+            return
         token = bytes(goal_handle.goal_id.uuid)
-        done = Future()
-        self.goals[token] = (goal_handle, done)
+        self.goals[token] = goal_handle
         self.node.loop.submit_trajectory(token, resolved)
-        code, message = await done
-        del self.goals[token]
+
+    def finish(self, token, code, message):
+        goal_handle = self.goals.pop(token)
         if code == SUCCESSFUL:
             goal_handle.succeed()
         elif code is None and goal_handle.is_cancel_requested:
@@ -106,23 +137,19 @@ class TrajectoryInterface:
         else:
             goal_handle.abort()
             code = INVALID_GOAL if code is None else code
-        result.error_code, result.error_string = code, message
-        return result
+        self.server.finish(goal_handle, FollowJointTrajectory.Result(error_code=code, error_string=message))
 
     def pump(self):
         loop = self.node.loop
         for outcome in loop.take_outcomes():
-            entry = self.goals.get(outcome.token)
-            if entry is not None and not entry[1].done():
-                entry[1].set_result((outcome.code, outcome.message))
+            if outcome.token in self.goals:
+                self.finish(outcome.token, outcome.code, outcome.message)
         active = loop.trajectory[0] if loop.trajectory is not None else None
-        for token, (handle, done) in list(self.goals.items()):
-            if done.done():
-                continue
+        for token, handle in list(self.goals.items()):
             if handle.is_cancel_requested:
                 loop.submit_cancel(token)
                 if token != active and loop.inbox.trajectory is None:   # never reached the loop
-                    done.set_result((None, "canceled before it started"))
+                    self.finish(token, None, "canceled before it started")
             elif token == active and loop.feedback is not None:
                 self.publish_feedback(handle, loop.feedback)
 

@@ -3,8 +3,6 @@
 Thin ROS glue only; the math stays in the pure packages.
 """
 import math
-import os
-import sys
 import textwrap
 import time
 from dataclasses import dataclass
@@ -12,11 +10,30 @@ from types import SimpleNamespace
 
 import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.parameter import Parameter as RosParameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+# run_node and the --help helpers live in node_runner; every node imports them from here.
+from arm_kinematics.nodes.node_runner import (  # noqa: F401
+    RCLPY_OWN_PARAMETERS,
+    check_declared,
+    print_node_help,
+    run_node,
+    wants_help,
+)
 from arm_kinematics.robot_files import DEFAULT_ROBOT, load_robot_source
+
+
+@dataclass(frozen=True)
+class EmptyArray:
+    """The default of an array parameter left unset: ROS declares an empty array only with its
+    type. Shown as a user types it (`[]`), declared as its type."""
+    type: RosParameter.Type
+
+    def __repr__(self):
+        return "[]"
 
 
 @dataclass(frozen=True)
@@ -33,6 +50,10 @@ class Parameter:
     maximum: float | None = None
     choices: tuple = ()
     read_only: bool = False
+
+    def __post_init__(self):
+        if isinstance(self.default, RosParameter.Type):     # an empty array of that type
+            object.__setattr__(self, "default", EmptyArray(self.default))
 
     def descriptor(self):
         """rcl_interfaces ParameterDescriptor. The unit and range are written into the
@@ -64,7 +85,8 @@ class Parameter:
         """Declare on `node` (once; a second call returns the value) and return the value."""
         if node.has_parameter(self.name):
             return node.get_parameter(self.name).value
-        value = node.declare_parameter(self.name, self.default, self.descriptor()).value
+        default = self.default.type if isinstance(self.default, EmptyArray) else self.default
+        value = node.declare_parameter(self.name, default, self.descriptor()).value
         if self.choices and value not in self.choices:
             raise ValueError(f"parameter {self.name!r} must be one of {', '.join(self.choices)}, "
                              f"got {value!r}")
@@ -219,84 +241,3 @@ def subscribe_joint_states(node, model, on_state):
         on_state(msg, q, qd)
 
     return node.create_subscription(JointState, "/joint_states", callback, RELIABLE)
-
-
-def wants_help(argv):
-    """True when -h/--help comes before --ros-args (after it, the words belong to ROS)."""
-    words = argv[1:]
-    if "--ros-args" in words:
-        words = words[:words.index("--ros-args")]
-    return "-h" in words or "--help" in words
-
-
-def print_node_help(node_class, parameters, executable):
-    """Usage, what the node does (its module docstring) and every parameter of its table."""
-    doc = (sys.modules[node_class.__module__].__doc__ or "").strip()
-    print(f"usage: {executable} [-h] [--ros-args -p NAME:=VALUE ... | --params-file FILE]\n")
-    if doc:
-        print(doc + "\n")
-    print("parameters (set with --ros-args -p NAME:=VALUE):")
-    for p in parameters:
-        print(p.help_text())
-
-
-RCLPY_OWN_PARAMETERS = {"use_sim_time", "start_type_description_service"}   # every rclpy node has them
-
-
-def check_declared(node, parameters):
-    """The node declared exactly its table (plus rclpy's own): a parameter added with a bare
-    declare() would be missing from --help."""
-    declared = set(node.list_parameters([], 0).names) - RCLPY_OWN_PARAMETERS
-    listed = {p.name for p in parameters}
-    if declared != listed:
-        raise ValueError(
-            "the parameter table and the declarations differ: declared but not in the table: "
-            f"{sorted(declared - listed)}, in the table but not declared: {sorted(listed - declared)}")
-
-
-def run_node(node_class, args=None, parameters=None):
-    """main() of every node: --help, init, spin, and a clean shutdown on Ctrl-C or SIGTERM.
-
-    parameters: the node's table of Parameter; `--help` prints it and exits 0 before
-    rclpy.init (no node starts), and at start-up the declared parameters must match it.
-    A node that cannot start (bad robot file, bad parameter) logs the reason and exits 2.
-    """
-    argv = sys.argv if args is None else list(args)
-    if wants_help(argv):
-        executable = os.path.basename(argv[0]) if argv else node_class.__name__
-        if parameters is None:
-            print(f"usage: {executable} [--ros-args ...]\n(no parameter table: this node does not "
-                  "list its parameters; see arm_kinematics/nodes/ros_common.py, Parameter)")
-        else:
-            print_node_help(node_class, parameters, executable)
-        raise SystemExit(0)
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
-
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = node_class()
-        if parameters is not None:
-            check_declared(node, parameters)
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:   # rclpy's RCLError; a SIGINT racing the executor's wait set raises one
-        # rclpy shuts the context down from its signal thread: a take racing it can raise before
-        # ok() turns False (seen once in CI: "Unable to convert call argument '0'"), so wait.
-        deadline = time.monotonic() + 1.0
-        while rclpy.ok() and time.monotonic() < deadline:
-            time.sleep(0.01)
-        if rclpy.ok():
-            raise
-    except ValueError as e:  # RobotDescriptionError, JointStateError, bad parameters
-        print(f"[{node_class.__name__}] cannot start: {e}", flush=True)
-        raise SystemExit(2) from None
-    finally:
-        if node is not None:
-            node.destroy_node()
-        try:
-            rclpy.try_shutdown()
-        except RuntimeError:   # the SIGINT handler shut the context down between check and call
-            pass

@@ -1,0 +1,110 @@
+"""The executor every arm_suite node spins on, and the loop that spins it.
+
+``rclpy.experimental.EventsExecutor`` is 2-3x the default SingleThreadedExecutor on these machines
+(docs/bench.md), but in rclpy 7.1.6 its ``spin()`` never fires timers and ignores SIGINT and
+SIGTERM; ``spin_once`` in a loop works with both executors, so both are driven that way. The
+environment variable ARM_EXECUTOR picks one for every node of a run (bringup's children inherit
+it): ``events`` (the default) or ``single`` (rclpy's default executor, the fallback; also taken
+when this rclpy has no EventsExecutor).
+
+Once a node runs, an exception escaping one of its callbacks (its own, or rclpy's parameter
+services given a value rclpy cannot convert) is logged with the callback's name and the node
+keeps serving: one bad request must not take the node, and with it the suite, down.
+"""
+import os
+import time
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+
+EXECUTOR_VARIABLE = "ARM_EXECUTOR"
+EXECUTORS = ("events", "single")
+# spin_once's timeout. Both executors wake at once on shutdown (rclpy's signal handler shuts the
+# context down and wakes them); this only bounds how late a shutdown from elsewhere is seen.
+SPIN_TIMEOUT = 0.1      # s
+# A callback that fails on every message (1 kHz) must not flood the log: the first failure of
+# each callback is logged, then at most one line per this period with the count in between.
+FAILURE_LOG_PERIOD = 5.0  # s
+# rclpy's signal handler shuts the context down from its own thread: a take racing it can raise
+# (RCLError) before ok() turns False; that long is waited before it counts as a callback's error.
+SHUTDOWN_RACE = 0.2     # s
+
+
+def executor_kind(environ=None):
+    """'events' or 'single' from ARM_EXECUTOR (unset or empty: events); ValueError otherwise."""
+    value = (os.environ if environ is None else environ).get(EXECUTOR_VARIABLE, "").strip().lower()
+    if not value:
+        return "events"
+    if value not in EXECUTORS:
+        raise ValueError(f"{EXECUTOR_VARIABLE}={value!r}: must be one of {', '.join(EXECUTORS)}")
+    return value
+
+
+def make_executor(context=None, kind=None):
+    """(executor, kind): the executor ARM_EXECUTOR asks for, the default one if rclpy lacks it."""
+    kind = kind or executor_kind()
+    if kind == "events":
+        try:
+            from rclpy.experimental import EventsExecutor
+        except ImportError:
+            kind = "single"
+        else:
+            return EventsExecutor(context=context), kind
+    return SingleThreadedExecutor(context=context), kind
+
+
+# Frames of the executors themselves: the callback is the first frame of a traceback outside them.
+_EXECUTOR_FILES = tuple(os.path.join(os.path.dirname(rclpy.__file__), name)
+                        for name in ("executors.py", "task.py", "experimental")) + (__file__,)
+
+
+def callback_name(error):
+    """(qualified name of the callback the error escaped from, 'file:line' where it was raised)."""
+    name, where, tb = "?", "?", error.__traceback__
+    while tb is not None:
+        code = tb.tb_frame.f_code
+        if name == "?" and not code.co_filename.startswith(_EXECUTOR_FILES):
+            name = getattr(code, "co_qualname", code.co_name)
+        where = f"{code.co_filename}:{tb.tb_lineno}"
+        tb = tb.tb_next
+    return name, where
+
+
+class CallbackFailures:
+    """Logs the exceptions escaping a node's callbacks, throttled per callback."""
+
+    def __init__(self, logger, clock=time.monotonic):
+        self.logger, self.clock = logger, clock
+        self.seen = {}      # callback name -> [time of the last line, failures since]
+
+    def log(self, error):
+        name, where = callback_name(error)
+        now = self.clock()
+        entry = self.seen.get(name)
+        if entry is not None and now - entry[0] < FAILURE_LOG_PERIOD:
+            entry[1] += 1
+            return
+        since = f" ({entry[1]} more failures since the last report)" if entry and entry[1] else ""
+        self.seen[name] = [now, 0]
+        self.logger.error(f"callback {name} raised {type(error).__name__}: {error} (at {where}){since}; "
+                          "the node keeps running")
+
+
+def spin(node, executor):
+    """Run `executor` (holding `node`) until the node's context shuts down (Ctrl-C, SIGTERM,
+    rclpy.try_shutdown). An exception escaping a callback is logged, never fatal."""
+    context = node.context
+    failures = CallbackFailures(node.get_logger())
+    while context.ok():
+        try:
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT)
+        except ExternalShutdownException:
+            break
+        except Exception as e:    # a callback's error: logged with its name
+            if isinstance(e, RuntimeError):
+                deadline = time.monotonic() + SHUTDOWN_RACE
+                while context.ok() and time.monotonic() < deadline:
+                    time.sleep(0.01)
+            if not context.ok():
+                break
+            failures.log(e)

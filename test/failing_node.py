@@ -1,0 +1,39 @@
+"""A node whose service fails on purpose, run by the suite's run_node (test_node_runner.py).
+
+~/fail raises a ValueError of the node's own; ~/echo answers; a 50 Hz timer publishes its tick
+count on ~/ticks: the test sees timers, services and parameter services work after a failure.
+"""
+
+from rclpy.node import Node
+from std_msgs.msg import Int64
+from std_srvs.srv import Trigger
+
+from arm_kinematics.nodes.ros_common import Parameter, declare_parameters, run_node
+
+PARAMETERS = (Parameter("rate", 50.0, "Rate of ~/ticks", "Hz", 1.0, 1000.0),)
+
+
+class FailingNode(Node):
+    def __init__(self):
+        super().__init__("failing_node")
+        rate = declare_parameters(self, PARAMETERS).rate
+        self.ticks = 0
+        self.publisher = self.create_publisher(Int64, "~/ticks", 10)
+        self.create_timer(1.0 / rate, self.tick)
+        self.create_service(Trigger, "~/fail", self.fail)
+        self.create_service(Trigger, "~/echo", self.echo)
+
+    def tick(self):
+        self.ticks += 1
+        self.publisher.publish(Int64(data=self.ticks))
+
+    def fail(self, request, response):
+        raise ValueError("made to fail")
+
+    def echo(self, request, response):
+        response.success, response.message = True, f"tick {self.ticks}"
+        return response
+
+
+if __name__ == "__main__":
+    run_node(FailingNode, None, PARAMETERS)
