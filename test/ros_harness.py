@@ -13,7 +13,8 @@ import sys
 import time
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
+
+from arm_kinematics.nodes.executor import make_executor
 
 VENV_BIN = os.path.dirname(sys.executable)
 
@@ -85,7 +86,10 @@ class NodeProcess:
 class RosGraph:
     """The processes of one test plus an rclpy node in the test process, on one domain."""
 
-    def __init__(self, domain_id, log_dir):
+    def __init__(self, domain_id, log_dir, executor=None):
+        """executor: the test node's, 'single' or 'events' (nodes/executor.py); default
+        ARM_TEST_CLIENT_EXECUTOR, else 'single'. The benchmarks' probes take 'events' so that
+        the probe itself is not what lags."""
         self.domain_id = domain_id
         self.log_dir = log_dir
         self.env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
@@ -95,7 +99,8 @@ class RosGraph:
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node("arm_test_client", context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        executor = executor or os.environ.get("ARM_TEST_CLIENT_EXECUTOR", "single")
+        self.executor, _ = make_executor(self.context, executor)
         self.executor.add_node(self.node)
 
     # ---- processes ----------------------------------------------------------------------

@@ -39,7 +39,8 @@ def test_goal_feedback_result_set_mode_and_parameters_on_each_executor(ros, exec
     print(f"\n{executor}: {len(feedback)} feedback messages over {samples.duration:.2f} s simulated")
     assert len(feedback) >= 5 and list(feedback[-1].joint_names) == list(model.joint_names)
     stamps = [f.header.stamp.sec + f.header.stamp.nanosec * 1e-9 for f in feedback]
-    assert np.all(np.diff(stamps) > 0), "feedback follows the loop's time"
+    # (two pump ticks may see the same snapshot when the loop is slow: equal stamps)
+    assert np.all(np.diff(stamps) >= 0) and stamps[-1] > stamps[0], "feedback follows the loop's time"
     np.testing.assert_allclose(rig.states[-1][1], TARGET, atol=0.02)
 
     answer = set_mode(rig, "joint_pd")

@@ -75,6 +75,19 @@ def test_an_error_in_a_callback_is_logged_by_name_and_the_node_keeps_serving(ros
     assert code == 0, proc.log()
 
 
+def test_a_message_info_callback_moves_the_node_to_the_default_executor(ros):
+    proc = ros.start("python", {"message_info": True}, args=(FAILING_NODE,), env={"ARM_EXECUTOR": "events"})
+    echo = ros.node.create_client(Trigger, "/failing_node/echo")
+    seen = []
+
+    def count():
+        seen.append(int(ros.call(echo, Trigger.Request()).message.split()[-1]))
+        return seen[-1] >= 10
+    ros.spin_until(count, 30.0, "ten ticks read through the MessageInfo callback")
+    assert "FailingNode.on_tick_seen takes a MessageInfo" in proc.log()
+    assert "raised" not in proc.log(), "no message failed before the switch"
+
+
 @pytest.mark.parametrize("executor", EXECUTORS)
 def test_a_parameter_of_an_undefined_type_does_not_take_the_node_down(ros, robot_path, executor):
     # rclpy's parameter service raises a ValueError on ParameterValue(type=42) (issue 22): before,

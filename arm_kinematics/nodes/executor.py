@@ -7,6 +7,12 @@ environment variable ARM_EXECUTOR picks one for every node of a run (bringup's c
 it): ``events`` (the default) or ``single`` (rclpy's default executor, the fallback; also taken
 when this rclpy has no EventsExecutor).
 
+rclpy 7.1.6's EventsExecutor cannot deliver a MessageInfo: a subscription callback taking one
+(``callback(msg, info)``, as bag_recorder's) fails there with "SystemError: null argument to
+internal routine" on every message. spin() looks at the node's subscriptions whenever their
+number changes (the recorder subscribes as topics appear) and moves a node with such a callback
+to the default executor before its first message, with a warning naming the callback.
+
 Once a node runs, an exception escaping one of its callbacks (its own, or rclpy's parameter
 services given a value rclpy cannot convert) is logged with the callback's name and the node
 keeps serving: one bad request must not take the node, and with it the suite, down.
@@ -16,6 +22,7 @@ import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.subscription import Subscription
 
 EXECUTOR_VARIABLE = "ARM_EXECUTOR"
 EXECUTORS = ("events", "single")
@@ -90,12 +97,38 @@ class CallbackFailures:
                           "the node keeps running")
 
 
-def spin(node, executor):
+def message_info_callback(node):
+    """The name of a subscription callback of `node` that takes a MessageInfo, or None."""
+    for subscription in node.subscriptions:
+        # rclpy's own reading of the callback's signature (Subscription.__init__, rclpy 7.1.6)
+        if getattr(subscription, "_callback_type", None) == Subscription.CallbackType.WithMessageInfo:
+            return getattr(subscription.callback, "__qualname__", repr(subscription.callback))
+    return None
+
+
+def default_executor_for(node, executor):
+    """`node` moved from `executor` to a new SingleThreadedExecutor (see the module's doc)."""
+    executor.remove_node(node)
+    executor.shutdown()
+    single = SingleThreadedExecutor(context=node.context)
+    single.add_node(node)
+    return single
+
+
+def spin(node, executor, kind="events"):
     """Run `executor` (holding `node`) until the node's context shuts down (Ctrl-C, SIGTERM,
     rclpy.try_shutdown). An exception escaping a callback is logged, never fatal."""
     context = node.context
     failures = CallbackFailures(node.get_logger())
+    subscriptions = -1      # checked for MessageInfo callbacks while on the EventsExecutor
     while context.ok():
+        if kind == "events" and len(node._subscriptions) != subscriptions:
+            subscriptions = len(node._subscriptions)
+            culprit = message_info_callback(node)
+            if culprit is not None:
+                node.get_logger().warn(f"{culprit} takes a MessageInfo, which the EventsExecutor of "
+                                       "rclpy 7.1.6 cannot deliver: running on the default executor")
+                executor, kind = default_executor_for(node, executor), "single"
         try:
             executor.spin_once(timeout_sec=SPIN_TIMEOUT)
         except ExternalShutdownException:

@@ -100,10 +100,10 @@ def start(node_class, parameters, stop):
         node = node_class()
         if parameters is not None:
             check_declared(node, parameters)
-        executor, _ = make_executor(context=node.context)
+        executor, kind = make_executor(context=node.context)
         executor.add_node(node)
         stop.starting = False
-        return node, executor
+        return node, executor, kind
     except (StartupInterrupted, KeyboardInterrupt):
         raise stop.interrupted_startup(node_class) from None
     except Exception as e:
@@ -132,10 +132,10 @@ def run_node(node_class, args=None, parameters=None):
     try:
         try:
             rclpy.init(args=args)
-            node, executor = start(node_class, parameters, stop)
+            node, executor, kind = start(node_class, parameters, stop)
         except StartupInterrupted:      # between StopSignals and start()
             raise stop.interrupted_startup(node_class) from None
-        spin(node, executor)
+        spin(node, executor, kind)
     finally:
         stop.starting = False
         if node is not None:
