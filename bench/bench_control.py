@@ -1,17 +1,19 @@
-"""The closed loop in real processes on DDS: sim_driver (effort, PUMA 560) + arm_controller.
+"""The closed loop in real processes on DDS, side by side with a bare rclpy pair in the same run.
 
-Figures, each next to the same run with the reference loop node (bench/echo_controller.py: the
-cheapest rclpy node that answers a state with a command), so rclpy/DDS cost and ours can be
-told apart:
-- real time at 500 Hz and 1 kHz: commands per second, % late cycles (the command for a state
-  arrived more than one period after the state), /joint_states → /joint_commands latency p50 /
-  p99 (both received by this process), the controller's CPU time per cycle (from /proc), and
-  the driver's skipped physics steps (~/status);
-- the same 1 kHz loop with the rest of the suite up (fk_publisher, ik_server, dynamics_server,
-  trajectory_server): skipped physics steps;
-- lockstep: simulated steps per wall second (1 ms per command, 1 physics step each).
-Targets: 1 kHz with < 1 % late and p99 < 1 ms; lockstep ≥ 1,000 steps/s; no skipped steps.
-Figures only; nothing passes or fails on time. Run: `./arm bench control`.
+Columns (each a driver process and a loop process, PUMA 560, effort interface):
+- suite: sim_driver (physics 1 kHz, /joint_states 1 kHz) + arm_controller (computed torque);
+- bare pair, events / single: bench/bare_driver.py (a 6-joint JointState on a timer, or the next
+  one as soon as the last is answered) + bench/echo_controller.py (answers with the stamp, no
+  work), on the EventsExecutor and on rclpy's default executor: what rclpy and DDS cost alone;
+- suite, single: the suite on the default executor (ARM_EXECUTOR=single);
+- suite + all: the suite with fk_publisher, robot_markers, ik_server, dynamics_server and
+  trajectory_server up.
+Rows: lockstep simulated 1 ms steps per wall second; realtime 1 kHz: states/s, the share of
+states answered later than 1 ms (or not at all), p50 / p99 of the answer (the command's arrival
+minus the state's, both seen by this process), the loop process's CPU per cycle. Then one cycle
+end to end in-process (bench/cycle_profile.py). Figures only, nothing passes or fails on time:
+the machine is shared, so the load before and after is printed beside them.
+Run: `python -m bench control` (ARM_BENCH_SECONDS per run, default 8; ARM_BENCH_ROUNDS, default 2).
 """
 import os
 import pathlib
@@ -26,11 +28,15 @@ sys.path.insert(0, str(ROOT / "test"))
 PUMA = str(ROOT / "config" / "robots" / "puma560.yaml")
 Q0 = [0.0, -0.5, 0.3, 0.0, 0.4, 0.0]
 SECONDS = float(os.environ.get("ARM_BENCH_SECONDS", "8"))
-SUITE = ("fk_publisher", "ik_server", "dynamics_server", "trajectory_server")
-
-
-def mark(ok):
-    return "meets target" if ok else "MISSES target"
+# The load of a shared machine changes within minutes: the columns run in turn, in the reverse
+# order in every other round, and each round prints its own table with its load.
+ROUNDS = int(os.environ.get("ARM_BENCH_ROUNDS", "2"))
+RATE = 1000.0           # Hz
+FULL_SUITE = ("fk_publisher", "robot_markers", "ik_server", "dynamics_server", "trajectory_server")
+# (column, which pair, ARM_EXECUTOR, other nodes up)
+COLUMNS = (("suite", "suite", "events", ()), ("bare pair, events", "bare", "events", ()),
+           ("bare pair, single", "bare", "single", ()), ("suite, single", "suite", "single", ()),
+           ("suite + all", "suite", "events", FULL_SUITE))
 
 
 def cpu_seconds(pid):
@@ -38,25 +44,23 @@ def cpu_seconds(pid):
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+def load_line():
+    return "load averages " + " / ".join(f"{x:.2f}" for x in os.getloadavg()) + f" (nproc {os.cpu_count()})"
+
+
 class Probe:
-    """Receive times of states and commands by stamp, and the driver's status."""
+    """Arrival times of states and commands by stamp, on an EventsExecutor (the probe must not
+    be what lags)."""
 
     def __init__(self, graph):
-        from diagnostic_msgs.msg import DiagnosticStatus
         from sensor_msgs.msg import JointState
 
-        from arm_control.nodes.sim_driver import LATCHED
         from arm_kinematics.nodes.ros_common import RELIABLE
-        self.graph, self.states, self.commands, self.status = graph, {}, {}, None
-        node = graph.node
-        node.create_subscription(JointState, "/joint_states", lambda m: self.states.setdefault(
+        self.graph, self.states, self.commands = graph, {}, {}
+        graph.node.create_subscription(JointState, "/joint_states", lambda m: self.states.setdefault(
             (m.header.stamp.sec, m.header.stamp.nanosec), time.perf_counter()), RELIABLE)
-        node.create_subscription(JointState, "/joint_commands", lambda m: self.commands.setdefault(
+        graph.node.create_subscription(JointState, "/joint_commands", lambda m: self.commands.setdefault(
             (m.header.stamp.sec, m.header.stamp.nanosec), time.perf_counter()), RELIABLE)
-        node.create_subscription(DiagnosticStatus, "/sim_driver/status", self.on_status, LATCHED)
-
-    def on_status(self, msg):
-        self.status = {kv.key: kv.value for kv in msg.values}
 
     def spin_for(self, seconds):
         end = time.monotonic() + seconds
@@ -64,112 +68,89 @@ class Probe:
             self.graph.executor.spin_once(timeout_sec=0.01)
 
 
-def realtime(rate, loop, extra_nodes=()):
-    """One real-time run; `loop` is 'arm_controller' or 'echo'. Returns a dict of figures."""
+def start_pair(graph, pair, executor, others, time_mode):
+    """Start the nodes of one column; returns the loop process (whose CPU is measured)."""
+    env = {"ARM_EXECUTOR": executor}
+    for exe in others:
+        graph.start(exe, {"robot": PUMA}, env=env)
+    if pair == "bare":
+        graph.start("python", {"time_mode": time_mode, "publish_rate": RATE},
+                    args=["-m", "bench.bare_driver"], env=env)
+        return graph.start("python", args=["-m", "bench.echo_controller"], env=env)
+    graph.start("sim_driver", {"robot": PUMA, "command_interface": "effort", "time_mode": time_mode,
+                               "publish_rate": RATE, "lockstep_period": 0.001, "physics_rate": 1000.0,
+                               "initial_positions": Q0}, env=env)
+    return graph.start("arm_controller", {"robot": PUMA, "command_interface": "effort"}, env=env)
+
+
+def measure(pair, executor, others, time_mode):
+    """Figures of one run: lockstep {'steps'}; realtime {'states', 'late', 'p50', 'p99', 'cpu_us'}."""
     from ros_harness import RosGraph, pick_domain_id
     with tempfile.TemporaryDirectory() as logs:
-        graph = RosGraph(pick_domain_id(), logs)
+        graph = RosGraph(pick_domain_id(), logs, executor="events")
         try:
-            for exe in extra_nodes:
-                graph.start(exe, {"robot": PUMA})
-            graph.start("sim_driver", {"robot": PUMA, "command_interface": "effort", "publish_rate": rate,
-                                       "physics_rate": 1000.0, "initial_positions": Q0})
-            proc = (graph.start("arm_controller", {"robot": PUMA, "command_interface": "effort"})
-                    if loop == "arm_controller"
-                    else graph.start("python", args=["-m", "bench.echo_controller"]))
+            loop = start_pair(graph, pair, executor, others, time_mode)
             probe = Probe(graph)
-            graph.spin_until(lambda: len(probe.commands) > 200, 60.0, "the loop to run")
+            graph.spin_until(lambda: len(probe.commands) > 200, 90.0, "the loop to run")
+            if time_mode == "lockstep":
+                before, start = len(probe.states), time.perf_counter()
+                probe.spin_for(SECONDS)
+                return {"steps": (len(probe.states) - before) / (time.perf_counter() - start)}
             probe.states.clear()
             probe.commands.clear()
-            skipped_before = int((probe.status or {}).get("skipped_steps", 0))
-            cpu0 = cpu_seconds(proc.popen.pid)
+            cpu0 = cpu_seconds(loop.popen.pid)
             probe.spin_for(SECONDS)
-            cpu = cpu_seconds(proc.popen.pid) - cpu0
-            probe.spin_for(1.0)          # the last status and commands
-            stamps = sorted(probe.states)
+            cpu = cpu_seconds(loop.popen.pid) - cpu0
+            probe.spin_for(0.5)          # the answers to the last states
+            stamps = sorted(probe.states)[:-10]      # the last ones may still be on their way
             latency = np.array([probe.commands[s] - probe.states[s] for s in stamps if s in probe.commands])
-            answered = len(latency)
-            late = (np.sum(latency > 1.0 / rate) + len(stamps) - answered) / max(len(stamps), 1)
-            return {"states": len(stamps) / SECONDS,
-                    "rate": answered / SECONDS, "late": 100.0 * late, "p50": np.percentile(latency, 50) * 1e3,
-                    "p99": np.percentile(latency, 99) * 1e3, "cpu_us": cpu / max(answered, 1) * 1e6,
-                    "skipped": int((probe.status or {}).get("skipped_steps", 0)) - skipped_before,
-                    "missing": len(stamps) - answered}
+            late = (np.sum(latency > 1.0 / RATE) + len(stamps) - len(latency)) / max(len(stamps), 1)
+            return {"states": len(stamps) / SECONDS, "late": 100.0 * late,
+                    "p50": np.percentile(latency, 50) * 1e3, "p99": np.percentile(latency, 99) * 1e3,
+                    "cpu_us": cpu / max(len(latency), 1) * 1e6}
         finally:
             graph.close()
 
 
-def lockstep(loop):
-    from ros_harness import RosGraph, pick_domain_id
-    with tempfile.TemporaryDirectory() as logs:
-        graph = RosGraph(pick_domain_id(), logs)
-        try:
-            graph.start("sim_driver", {"robot": PUMA, "command_interface": "effort", "time_mode": "lockstep",
-                                       "lockstep_period": 0.001, "physics_rate": 1000.0,
-                                       "initial_positions": Q0})
-            if loop == "arm_controller":
-                graph.start("arm_controller", {"robot": PUMA, "command_interface": "effort"})
-            else:
-                graph.start("python", args=["-m", "bench.echo_controller"])
-            probe = Probe(graph)
-            graph.spin_until(lambda: len(probe.states) > 200, 60.0, "the lockstep loop to run")
-            before, start = len(probe.states), time.perf_counter()
-            probe.spin_for(SECONDS)
-            return (len(probe.states) - before) / (time.perf_counter() - start)
-        finally:
-            graph.close()
+ROWS = (("lockstep: simulated 1 ms steps / wall s", "steps", "{:.0f}"),
+        ("realtime 1 kHz: states/s", "states", "{:.0f}"),
+        ("realtime 1 kHz: answered > 1 ms late", "late", "{:.1f} %"),
+        ("realtime 1 kHz: answer p50 / p99", ("p50", "p99"), "{:.2f} / {:.2f} ms"),
+        ("realtime 1 kHz: loop CPU per cycle", "cpu_us", "{:.0f} us"))
 
 
-def in_process_costs():
-    """Where a cycle's time goes inside arm_controller, without DDS: the control law + loop
-    bookkeeping, and building the two messages it publishes."""
-    from arm_interfaces.msg import ControllerState
-    from sensor_msgs.msg import JointState
+def table(figures):
+    width = max(len(r[0]) for r in ROWS)
+    cols = [c[0] for c in COLUMNS]
+    lines = [" | ".join([" " * width] + [f"{c:>19}" for c in cols])]
+    for label, key, fmt in ROWS:
+        cells = []
+        for c in cols:
+            f = figures[c]
+            cells.append(fmt.format(*(f[k] for k in key)) if isinstance(key, tuple) else fmt.format(f[key]))
+        lines.append(" | ".join([f"{label:<{width}}"] + [f"{x:>19}" for x in cells]))
+    return "\n".join(lines)
 
-    from arm_control.control_loop import ControlLoop
-    from arm_control.controllers import CONTROLLERS, ComputedTorqueGains
-    from arm_control.nodes.controller_messages import fill_controller_state
-    from arm_kinematics import RobotModel
-    model = RobotModel.from_yaml(PUMA)
-    gains = ComputedTorqueGains.from_bandwidth(30.0, integral=True)     # the node's defaults
-    controller = CONTROLLERS["computed_torque"](model, gains)
-    loop = ControlLoop(model, {"computed_torque": controller}, "computed_torque")
-    q, qd = np.array(Q0), np.zeros(6)
-    n = 2000
-    start = time.perf_counter()
-    for k in range(n):
-        result = loop.cycle(1e-3 * (k + 1), q, qd)
-    cycle_us = (time.perf_counter() - start) / n * 1e6
-    names = list(model.joint_names)
-    command, state = JointState(name=names), ControllerState(joint_names=names)
-    stamp = state.header.stamp
-    start = time.perf_counter()
-    for _ in range(n):
-        command.effort = result.command.tolist()
-        fill_controller_state(state, stamp, "computed_torque", q, qd, result, None)
-    return cycle_us, (time.perf_counter() - start) / n * 1e6
+
+def ratios(figures):
+    suite, bare, full = figures["suite"], figures["bare pair, events"], figures["suite + all"]
+    return (f"suite / bare events: lockstep {suite['steps'] / bare['steps']:.2f} x (issue 19 asks "
+            f">= 0.5 x); late {suite['late'] - bare['late']:+.1f} points (<= +1); p99 "
+            f"{suite['p99'] / bare['p99']:.1f} x (<= max(1 ms, 2 x)); with all nodes up: lockstep "
+            f"{full['steps'] / bare['steps']:.2f} x, late {full['late'] - bare['late']:+.1f} points")
 
 
 def run():
-    print(f"PUMA 560, effort interface, {SECONDS:g} s per run; reference = bench/echo_controller.py")
-    cycle_us, messages_us = in_process_costs()
-    print(f"in-process, no DDS: loop.cycle (computed torque + bookkeeping) {cycle_us:.1f} us, "
-          f"building /joint_commands + ~/controller_state {messages_us:.1f} us per cycle")
-    for rate in (500.0, 1000.0):
-        for loop in ("echo", "arm_controller"):
-            f = realtime(rate, loop)
-            target = "" if rate != 1000.0 or loop != "arm_controller" else (
-                f" [late {mark(f['late'] < 1.0)} (< 1 %), p99 {mark(f['p99'] < 1.0)} (< 1 ms)]")
-            print(f"realtime {rate:g} Hz, {loop:>14}: {f['states']:.0f} states/s, "
-                  f"{f['rate']:.0f} commands/s, late {f['late']:.2f} %, "
-                  f"latency p50 {f['p50']:.3f} ms p99 {f['p99']:.3f} ms, CPU {f['cpu_us']:.0f} us/cycle, "
-                  f"unanswered {f['missing']}, driver skipped {f['skipped']} steps{target}")
-            sys.stdout.flush()
-    f = realtime(1000.0, "arm_controller", SUITE)
-    print(f"realtime 1 kHz with {', '.join(SUITE)} up: {f['rate']:.0f} commands/s, late {f['late']:.2f} %, "
-          f"p99 {f['p99']:.3f} ms, driver skipped {f['skipped']} physics steps "
-          f"[{mark(f['skipped'] == 0)} (0)]")
-    for loop in ("echo", "arm_controller"):
-        steps = lockstep(loop)
-        target = f" [{mark(steps >= 1000.0)} (>= 1,000)]" if loop == "arm_controller" else ""
-        print(f"lockstep, {loop:>14}: {steps:.0f} steps/s (1 ms of simulated time per step){target}")
+    from bench.cycle_profile import profile_cycle
+    print(f"PUMA 560, effort interface, {SECONDS:g} s per run, {ROUNDS} round(s); {load_line()} before")
+    sys.stdout.flush()
+    for round_ in range(ROUNDS):
+        figures = {}
+        for column, pair, executor, others in (COLUMNS if round_ % 2 == 0 else COLUMNS[::-1]):
+            figures[column] = dict(measure(pair, executor, others, "lockstep"),
+                                   **measure(pair, executor, others, "realtime"))
+        print(f"round {round_ + 1}, {load_line()} at its end:")
+        print(table(figures))
+        print(ratios(figures), flush=True)
+    print(f"after: {load_line()} (a shared machine: every figure is noisy and pessimistic at this load)")
+    profile_cycle(PUMA, Q0)

@@ -1,8 +1,11 @@
 """Round-trip latency of the real services: node processes on DDS, an rclpy client here.
 
 Starts ik_server, dynamics_server, trajectory_server and fk_publisher (PUMA 560) on an isolated
-localhost domain and times N sequential calls of each (p50 / p99 / mean), next to the
-solve/compute time the server reports, so transport and Python overhead can be told apart.
+localhost domain and times N sequential calls of each (p50 / p99 / mean). Beside each, in the
+same run: a bare server of the same type (bench/bare_servers.py: same executor, no work, the
+default response) for /compute_fk, /compute_ik, /compute_dynamics; for /plan_trajectory the
+pure planner (plan_request) called in this process on the same requests. Figures only: the
+ratios are printed beside what issue 19 asks, nothing passes or fails on time.
 """
 import collections
 import os
@@ -12,8 +15,6 @@ import tempfile
 import time
 
 import numpy as np
-
-from bench.marks import mark
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "test"))
 
@@ -75,9 +76,25 @@ def plan_profile(responses, response_type):
             f"deserialise {np.mean(unpack) * 1e3:.2f} ms (client), in this process on the same answers")
 
 
-def ratio_line(name, round_trips, server_s, target):
-    ratio = np.percentile(round_trips, 50) / np.mean(server_s)
-    return f"{name}_round_trip_over_server: {ratio:.2f} x (p50 / server mean)  {mark(ratio, target, 'x')}"
+def ratio(name, round_trips, reference_s, reference, asked):
+    value = np.percentile(round_trips, 50) / np.percentile(reference_s, 50)
+    return f"{name}: p50 {value:.2f} x {reference} (issue 19 asks <= {asked:g} x)"
+
+
+def pure_planning_times(model, requests):
+    """The planner alone, in this process, on the requests /plan_trajectory got (seconds each)."""
+    from arm_control.trajectory.limits import JointLimits
+    from arm_control.trajectory.planner import TrajectoryRequest, plan_request
+    from arm_control.trajectory.records import JointState
+    limits, times = JointLimits.from_model(model), []
+    for r in requests:
+        start = time.perf_counter()
+        plan_request(TrajectoryRequest("ruckig", JointState(np.array(r.start_state.position), None),
+                                       np.array([r.joint_waypoints[0].positions]), limits, duration=0.0,
+                                       velocity_scaling=1.0, acceleration_scaling=1.0, sample_period=0.01,
+                                       model=model))
+        times.append(time.perf_counter() - start)
+    return times
 
 
 def run():
@@ -90,38 +107,51 @@ def run():
 
     from arm_kinematics import RobotModel
     from arm_kinematics.nodes.conversions import pose_from_transform
+    from arm_kinematics.nodes.executor import executor_kind
 
     robot = str(pathlib.Path(__file__).resolve().parent.parent / "config" / "robots" / "puma560.yaml")
     model = RobotModel.from_yaml(robot)
     rng = np.random.default_rng(0)
     Q = rng.uniform(model.lower, model.upper, (CALLS, model.n))
+    load = " / ".join(f"{x:.2f}" for x in os.getloadavg())
     with tempfile.TemporaryDirectory() as logs:
-        graph = RosGraph(pick_domain_id(), logs)
+        graph = RosGraph(pick_domain_id(), logs, executor="events")
         try:
             for exe in ("ik_server", "dynamics_server", "trajectory_server", "fk_publisher"):
                 graph.start(exe, {"robot": robot})
-            print(f"robot: {model.name}; {CALLS} sequential calls per service")
+            graph.start("python", args=["-m", "bench.bare_servers"])
+            print(f"robot: {model.name}; {CALLS} sequential calls per service; servers on the "
+                  f"{executor_kind()} executor, client on the events executor; load {load} before")
 
             def ok(response, field):
                 assert response.error_code.val == ErrorCode.SUCCESS, response.error_code.message
                 return getattr(response, field)
+
+            def compare(name, kind, make_request, field):
+                real, inside = time_calls(graph, graph.node.create_client(kind, f"/{name}"), make_request,
+                                          lambda r: ok(r, field))
+                bare, _ = time_calls(graph, graph.node.create_client(kind, f"/bare/{name}"), make_request,
+                                     lambda r: 0.0)
+                print(f"{name}: {percentiles(real)} (server's own {np.mean(inside) * 1e6:.0f} us) | "
+                      f"bare server: {percentiles(bare)}")
+                print("  " + ratio(name, real, bare, "the bare server", 1.25))
+
+            def fk_request(k):
+                state = JointState(name=model.joint_names, position=Q[k].tolist())
+                return ComputeFK.Request(robot_state=state)
+            compare("compute_fk", ComputeFK, fk_request, "pose_stamped")
 
             def ik_request(k):
                 r = ComputeIK.Request(target=PoseStamped(pose=pose_from_transform(model.fk(Q[k]))))
                 mid = 0.5 * (model.lower + model.upper)
                 r.seed = JointState(name=model.joint_names, position=mid.tolist())
                 return r
-            rt, inside = time_calls(graph, graph.node.create_client(ComputeIK, "/compute_ik"), ik_request,
-                                    lambda r: ok(r, "solve_time"))
-            print(f"compute_ik_round_trip: {percentiles(rt)} (server solve {np.mean(inside) * 1e6:.0f} us)  "
-                  f"{mark(np.percentile(rt, 50) * 1e3, 1.0, 'ms p50')}")
+            compare("compute_ik", ComputeIK, ik_request, "solve_time")
 
             def dyn_request(k):
                 return ComputeDynamics.Request(position=Q[k].tolist(), velocity=Q[k].tolist(),
                                                acceleration=Q[k].tolist())
-            rt, inside = time_calls(graph, graph.node.create_client(ComputeDynamics, "/compute_dynamics"),
-                                    dyn_request, lambda r: ok(r, "compute_time"))
-            print(f"compute_dynamics_round_trip: {percentiles(rt)} (server {np.mean(inside) * 1e6:.0f} us)")
+            compare("compute_dynamics", ComputeDynamics, dyn_request, "compute_time")
 
             answers = collections.deque(maxlen=50)      # a growing list would make the GC slow the loop
 
@@ -138,17 +168,12 @@ def run():
                     r.start_state = JointState(name=model.joint_names, position=Q[k - 1].tolist())
                     return r
                 rt, inside = time_calls(graph, plan_client, plan_request, planned)
-                print(f"{name}_round_trip: {percentiles(rt)} (server {np.mean(inside) * 1e3:.2f} ms, "
-                      "ruckig, 1 waypoint, 0.01 s samples)")
-                print(ratio_line(name, rt, inside, 2.0))
+                pure = pure_planning_times(model, [plan_request(k) for k in range(CALLS)])
+                print(f"{name}: {percentiles(rt)} (server's planning_time {np.mean(inside) * 1e3:.2f} ms, "
+                      f"ruckig, 1 waypoint, 0.01 s samples) | pure planner in-process: {percentiles(pure)}")
+                print("  " + ratio(name, rt, pure, "the pure planner", 1.5))
                 if not flat:
                     print(plan_profile(list(answers), PlanTrajectory.Response))
-
-            def fk_request(k):
-                state = JointState(name=model.joint_names, position=Q[k].tolist())
-                return ComputeFK.Request(robot_state=state)
-            rt, _ = time_calls(graph, graph.node.create_client(ComputeFK, "/compute_fk"), fk_request,
-                               lambda r: ok(r, "pose_stamped"))
-            print(f"compute_fk_round_trip: {percentiles(rt)}")
         finally:
             graph.close()
+    print("load after: " + " / ".join(f"{x:.2f}" for x in os.getloadavg()))
