@@ -19,6 +19,7 @@ import numpy as np
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "test"))
 
 CALLS = int(os.environ.get("ARM_BENCH_CALLS", "300"))
+CHUNKS = 10             # a service and its bare reference are timed in turn, CALLS / CHUNKS each
 
 
 def percentiles(samples_s):
@@ -26,8 +27,9 @@ def percentiles(samples_s):
     return f"p50 {np.percentile(a, 50):.3f} ms, p99 {np.percentile(a, 99):.3f} ms, mean {a.mean():.3f} ms"
 
 
-def time_calls(graph, client, make_request, check):
-    """Round trips of CALLS sequential calls: call_async, then spin this client until the answer.
+def time_calls(graph, client, make_request, check, calls=range(CALLS)):
+    """Round trips of sequential calls (request numbers `calls`): call_async, then spin this
+    client until the answer.
 
     The harness's graph.call (re-sends, process checks) makes the first call; the timed ones
     spin the executor directly, as a lean client would.
@@ -35,7 +37,7 @@ def time_calls(graph, client, make_request, check):
     graph.call(client, make_request(0))          # discovery and first-call caches
     round_trips, inside = [], []
     spin_once = graph.executor.spin_once
-    for k in range(CALLS):
+    for k in calls:
         request = make_request(k)
         start = time.perf_counter()
         future = client.call_async(request)
@@ -127,19 +129,25 @@ def run():
                 assert response.error_code.val == ErrorCode.SUCCESS, response.error_code.message
                 return getattr(response, field)
 
-            def compare(name, kind, make_request, field):
-                real, inside = time_calls(graph, graph.node.create_client(kind, f"/{name}"), make_request,
-                                          lambda r: ok(r, field))
-                bare, _ = time_calls(graph, graph.node.create_client(kind, f"/bare/{name}"), make_request,
-                                     lambda r: 0.0)
-                print(f"{name}: {percentiles(real)} (server's own {np.mean(inside) * 1e6:.0f} us) | "
-                      f"bare server: {percentiles(bare)}")
+            def compare(name, kind, make_request, timing_field=None):
+                """timing_field: the response's own compute time, if it reports one."""
+                real, inside, bare = [], [], []
+                clients = (graph.node.create_client(kind, f"/{name}"),
+                           graph.node.create_client(kind, f"/bare/{name}"))
+                for chunk in range(CHUNKS):     # in turn: the machine's load changes within seconds
+                    calls = range(chunk, CALLS, CHUNKS)
+                    r, i = time_calls(graph, clients[0], make_request,
+                                      lambda r: ok(r, timing_field or "error_code"), calls)
+                    real, inside = real + r, inside + i
+                    bare += time_calls(graph, clients[1], make_request, lambda r: 0.0, calls)[0]
+                own = f" (server's own {np.mean(inside) * 1e6:.0f} us)" if timing_field else ""
+                print(f"{name}: {percentiles(real)}{own} | bare server: {percentiles(bare)}")
                 print("  " + ratio(name, real, bare, "the bare server", 1.25))
 
             def fk_request(k):
                 state = JointState(name=model.joint_names, position=Q[k].tolist())
                 return ComputeFK.Request(robot_state=state)
-            compare("compute_fk", ComputeFK, fk_request, "pose_stamped")
+            compare("compute_fk", ComputeFK, fk_request)
 
             def ik_request(k):
                 r = ComputeIK.Request(target=PoseStamped(pose=pose_from_transform(model.fk(Q[k]))))
