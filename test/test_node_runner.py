@@ -107,6 +107,29 @@ def test_a_parameter_of_an_undefined_type_does_not_take_the_node_down(ros, robot
     assert code == 0, fk.log()
 
 
+def test_a_service_error_of_the_node_itself_does_not_take_it_down(ros, station_robot_path):
+    # issue 22: /compute_fk of the station frame with compute_jacobian raised a ValueError the
+    # service did not catch, and run_node turned it into exit 2. Whether the service answers it
+    # (once fixed there) or raises, the node keeps serving.
+    from arm_interfaces.msg import ErrorCode
+    from arm_interfaces.srv import ComputeFK
+    from sensor_msgs.msg import JointState
+
+    from arm_kinematics import RobotModel
+    model = RobotModel.from_yaml(station_robot_path)
+    fk = ros.start("fk_publisher", {"robot": station_robot_path})
+    client = ros.node.create_client(ComputeFK, "/compute_fk")
+    state = JointState(name=model.joint_names, position=[0.1] * model.n)
+    ros.call(client, ComputeFK.Request(robot_state=state, fk_link_names=["tool"]))
+    future = client.call_async(ComputeFK.Request(robot_state=state, fk_link_names=["station"],
+                                                 compute_jacobian=True))
+    ros.spin_until(lambda: future.done() or "raised" in fk.log(), 20.0, "an answer or a logged error")
+    if not future.done():
+        assert "callback ForwardKinematics." in fk.log() and "the node keeps running" in fk.log()
+    answer = ros.call(client, ComputeFK.Request(robot_state=state, fk_link_names=["tool"]))
+    assert answer.error_code.val == ErrorCode.SUCCESS and fk.alive()
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_during_start_up_exits_non_zero_with_one_line(ros, signum):
     # The node waits in its construction for a URDF nobody publishes.
