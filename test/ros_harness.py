@@ -13,7 +13,8 @@ import sys
 import time
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
+
+from arm_kinematics.nodes.executor import make_executor
 
 VENV_BIN = os.path.dirname(sys.executable)
 
@@ -85,7 +86,10 @@ class NodeProcess:
 class RosGraph:
     """The processes of one test plus an rclpy node in the test process, on one domain."""
 
-    def __init__(self, domain_id, log_dir):
+    def __init__(self, domain_id, log_dir, executor=None):
+        """executor: the test node's, 'single' or 'events' (nodes/executor.py); default
+        ARM_TEST_CLIENT_EXECUTOR, else 'single'. The benchmarks' probes take 'events' so that
+        the probe itself is not what lags."""
         self.domain_id = domain_id
         self.log_dir = log_dir
         self.env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
@@ -95,12 +99,14 @@ class RosGraph:
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node("arm_test_client", context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        executor = executor or os.environ.get("ARM_TEST_CLIENT_EXECUTOR", "single")
+        self.executor, _ = make_executor(self.context, executor)
         self.executor.add_node(self.node)
 
     # ---- processes ----------------------------------------------------------------------
-    def start(self, executable, params=None, ros_args=(), args=()):
-        """Start `executable` (from the venv) with `-p name:=value` for each parameter."""
+    def start(self, executable, params=None, ros_args=(), args=(), env=None):
+        """Start `executable` (from the venv) with `-p name:=value` for each parameter; `env`:
+        variables added to the graph's environment (e.g. ARM_EXECUTOR)."""
         cmd = [os.path.join(VENV_BIN, executable), *args]
         ros = list(ros_args)
         for key, value in (params or {}).items():
@@ -109,8 +115,8 @@ class RosGraph:
             cmd += ["--ros-args", *ros]
         log_path = os.path.join(self.log_dir, f"{executable}-{len(self.processes)}.log")
         log = open(log_path, "w")
-        popen = WatchedPopen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT,
-                                 start_new_session=True)
+        popen = WatchedPopen(cmd, env=dict(self.env, **(env or {})), stdout=log,
+                             stderr=subprocess.STDOUT, start_new_session=True)
         log.close()
         proc = NodeProcess(executable, popen, log_path)
         self.processes.append(proc)
