@@ -6,7 +6,9 @@ link_0 … link_n), and /tf (one tf2_msgs/TFMessage: every moving joint's parent
 stamped with the joint state's stamp), as robot_state_publisher does. Once at start-up:
 /tf_static (the fixed joints) and /robot_description (std_msgs/String), both transient local:
 the URDF the robot came from, or ``RobotModel.to_urdf()`` of a robot YAML file.
-Serves /compute_fk. A joint state with unknown or missing joints, NaN or wrong lengths gets a
+Serves /compute_fk. Every name but /tf and /tf_static is relative (the node's namespace moves it);
+``frame_prefix`` prefixes the frame ids of /tf, /tf_static and the topics' headers, as
+robot_state_publisher's does (the services speak the model's own frame names). A joint state with unknown or missing joints, NaN or wrong lengths gets a
 throttled warning and no output.
 """
 import numpy as np
@@ -26,6 +28,7 @@ from arm_kinematics.nodes.conversions import (
 )
 from arm_kinematics.nodes.live_parameters import follow_parameters
 from arm_kinematics.nodes.ros_common import (
+    FRAME_PREFIX,
     LATCHED,
     RELIABLE_PUBLISHER,
     ROBOT_PARAMETERS,
@@ -44,9 +47,6 @@ from arm_kinematics.transforms import inverse_transform
 # tf2_ros' broadcaster QoS: /tf keep-last 100 reliable; /tf_static one latched message.
 TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 
-FRAME_PREFIX = Parameter("frame_prefix", "", "Prefix of every frame id this node publishes (/tf, /tf_static "
-                         "and the headers of tool_pose, tool_twist, link_poses), as robot_state_publisher's: "
-                         "'left/' keeps two arms apart on the one global /tf", read_only=True)
 PARAMETERS = ROBOT_PARAMETERS + (FRAME_PREFIX,
     Parameter("publish_link_poses", True, "Publish link_poses (every link frame) on each joint state"),
 )

@@ -1,6 +1,6 @@
 """robot_markers (node ``robot_markers``): the arm as a visualization_msgs/MarkerArray.
 
-On /joint_states (at most max_rate times a second) publishes /robot_markers in the base frame
+On /joint_states (at most max_rate times a second) publishes robot_markers in the base frame
 {B}: spheres at the link frame origins, cylinders between them and an x-y-z triad (red, green,
 blue) at the tool frame {T}, so RViz and Foxglove show the arm of any robot file without meshes.
 Geometry: arm_kinematics.markers (pure).
@@ -15,6 +15,7 @@ from arm_kinematics.markers import arm_primitives
 from arm_kinematics.nodes.conversions import pose_from_transform
 from arm_kinematics.nodes.live_parameters import follow_parameters
 from arm_kinematics.nodes.ros_common import (
+    FRAME_PREFIX,
     RELIABLE,
     ROBOT_PARAMETERS,
     Parameter,
@@ -25,6 +26,7 @@ from arm_kinematics.nodes.ros_common import (
 )
 
 PARAMETERS = ROBOT_PARAMETERS + (
+    FRAME_PREFIX,
     Parameter("link_radius", 0.02, "Radius of the link cylinders", "m", 1e-4, 1.0),
     Parameter("joint_radius", 0.035, "Radius of the spheres at the link frame origins", "m", 1e-4, 1.0),
     Parameter("triad_length", 0.1, "Length of the tool triad's arrows", "m", 1e-4, 10.0),
@@ -38,13 +40,15 @@ class RobotMarkers(Node):
     def __init__(self):
         super().__init__("robot_markers")
         self.model = declare_robot(self)
-        self.on_parameters(vars(declare_parameters(self, PARAMETERS)))
+        p = vars(declare_parameters(self, PARAMETERS))
+        self.frame_id = p.pop("frame_prefix") + self.model.base_frame
+        self.on_parameters(p)
         self.last = -float("inf")
         # Keep-last 10: a viewer wants the newest arm, and a MarkerArray is large (no 1,000-deep history).
         self.pub = self.create_publisher(MarkerArray, "robot_markers", RELIABLE)
         subscribe_joint_states(self, self.model, self.on_joint_state)
-        follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS):], self.on_parameters)
-        self.get_logger().info(f"{self.model.name}: publishing /robot_markers")
+        follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS) + 1:], self.on_parameters)
+        self.get_logger().info(f"{self.model.name}: publishing robot_markers in {self.get_namespace()}")
 
     def on_parameters(self, values):
         """Sizes and rate, at start-up and whenever they are set at run time."""
@@ -59,14 +63,14 @@ class RobotMarkers(Node):
         counts = {}
         # DELETEALL first: a segment that vanishes (a prismatic joint at 0) leaves no stale cylinder.
         clear = Marker(action=Marker.DELETEALL)
-        clear.header.stamp, clear.header.frame_id = msg.header.stamp, self.model.base_frame
+        clear.header.stamp, clear.header.frame_id = msg.header.stamp, self.frame_id
         markers = MarkerArray(markers=[clear])
         for prim in arm_primitives(self.model, q, self.p.link_radius, self.p.joint_radius,
                                    self.p.triad_length):
             m = Marker(ns=prim.namespace, id=counts.setdefault(prim.namespace, 0),
                        type=KINDS[prim.kind], action=Marker.ADD)
             counts[prim.namespace] += 1
-            m.header.stamp, m.header.frame_id = msg.header.stamp, self.model.base_frame
+            m.header.stamp, m.header.frame_id = msg.header.stamp, self.frame_id
             m.pose = pose_from_transform(prim.B_P_T)
             m.scale.x, m.scale.y, m.scale.z = (float(v) for v in prim.scale_xyz)
             m.color.r, m.color.g, m.color.b, m.color.a = prim.rgba

@@ -142,6 +142,11 @@ ROBOT_PARAMETERS = (
 )
 
 
+FRAME_PREFIX = Parameter("frame_prefix", "", "Prefix of every frame id the node publishes (/tf, /tf_static, "
+                         "the headers of its topics), as robot_state_publisher's frame_prefix: "
+                         "'left/' keeps two arms apart on the one global /tf", read_only=True)
+
+
 def declare_robot(node):
     """Declare the robot parameters, load the model once; node.robot_urdf = its URDF.
 
