@@ -1,5 +1,6 @@
 """Helpers of the bag tests: messages serialized with rosbags (an independent CDR writer), and
 bags read back with rosbags' AnyReader (an independent reader of rosbag2 directories)."""
+import dataclasses
 import json
 import pathlib
 import signal
@@ -75,3 +76,90 @@ def run_traffic(ros, tmp_path, duration, joint_rate=1000.0, topics=None, timeout
 def stop(proc, sig=signal.SIGINT, timeout=30.0):
     proc.popen.send_signal(sig)
     return proc.popen.wait(timeout=timeout)
+
+
+ROSBAG2_DATA = pathlib.Path(__file__).resolve().parent / "data" / "rosbag2"
+
+
+def rosbag2_test_bags():
+    """rosbag2's own Jazzy test bags (test/data/rosbag2/README.md): directories and single files."""
+    return sorted([p for p in ROSBAG2_DATA.iterdir() if p.is_dir()] + list(ROSBAG2_DATA.glob("*.mcap")))
+
+
+def _rosbags_types(schema_name, text):
+    """rosbags' own parse of a channel's ros2msg schema; a service event's .srv text is split at
+    its `---` into request and response, wrapped as rosidl wraps them (rosbags cannot read it)."""
+    from rosbags.typesys import get_types_from_msg
+    blocks = text.split("\n" + "=" * 80 + "\n")
+    head, types = blocks[0], {}
+    if head.startswith("=" * 80 + "\nSRV: "):
+        head = head.split("\n", 2)[2]
+    for block in blocks[1:]:
+        kind_name, _, body = block.partition("\n")
+        types.update(get_types_from_msg(body, kind_name.split(": ", 1)[1]))
+    if "/srv/" in schema_name and schema_name.endswith("_Event"):
+        package, name = schema_name.split("/")[0], schema_name.split("/")[-1][:-len("_Event")]
+        request, _, response = head.partition("\n---\n") if "\n---\n" in head else head.partition("---\n")
+        types.update(get_types_from_msg(request, f"{package}/msg/{name}_Request"))
+        types.update(get_types_from_msg(response, f"{package}/msg/{name}_Response"))
+        types.update(get_types_from_msg(
+            f"service_msgs/msg/ServiceEventInfo info\n{package}/msg/{name}_Request[<=1] request\n"
+            f"{package}/msg/{name}_Response[<=1] response\n", f"{package}/msg/{name}_Event"))
+        return types, f"{package}/msg/{name}_Event"
+    if schema_name.count("/") == 1:             # 'pkg/Type': rosbags files it under pkg/msg/Type
+        schema_name = schema_name.replace("/", "/msg/")
+    types.update(get_types_from_msg(head, schema_name))
+    return types, schema_name
+
+
+def read_mcap_files_with_rosbags(path):
+    """{topic: [(log_time_ns, raw bytes, decoded or None)]} of every .mcap file of a bag, read by
+    rosbags' own MCAP reader (file by file: it needs no metadata.yaml); decoded by rosbags from
+    the channel's schema where the format is CDR."""
+    from rosbags.rosbag2.storage_mcap import McapReader
+    from rosbags.typesys import Stores, get_typestore
+    path = pathlib.Path(path)
+    files = [path] if path.is_file() else sorted(path.glob("*.mcap"))
+    out = {}
+    for file in files:
+        reader = McapReader(file)
+        reader.open()
+        try:
+            store = get_typestore(Stores.ROS2_JAZZY)
+            names = {}
+            for c in reader.connections:
+                if c.ext.serialization_format == "cdr":
+                    types, names[c.id] = _rosbags_types(c.msgtype, c.msgdef.data)
+                    store.register({k: v for k, v in types.items() if k not in store.types})
+            for c, stamp, raw in reader.messages(reader.connections):
+                decoded = store.deserialize_cdr(bytes(raw), names[c.id]) if c.id in names else None
+                out.setdefault(c.topic, []).append((stamp, bytes(raw), decoded))
+        finally:
+            reader.close()
+    return out
+
+
+def octets_alike(ours, theirs):
+    """Equal, where a ROS `byte` (an octet: 255) that rosbags reads signed (-1) counts as equal."""
+    if isinstance(ours, dict) and isinstance(theirs, dict):
+        return ours.keys() == theirs.keys() and all(octets_alike(ours[k], theirs[k]) for k in ours)
+    if isinstance(ours, list) and isinstance(theirs, list):
+        return len(ours) == len(theirs) and all(octets_alike(a, b) for a, b in zip(ours, theirs, strict=True))
+    if isinstance(ours, int) and isinstance(theirs, int) and not isinstance(ours, bool) and theirs < 0:
+        return ours in (theirs, theirs + 256)
+    return ours == theirs
+
+
+def plain(value):
+    """A decoded message (rosbags' dataclasses or mcap_ros2's classes) as nested dicts / lists."""
+    if dataclasses.is_dataclass(value):   # rosbags lists constants and IDL's filler as fields
+        return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)
+                if f.name not in ("__msgtype__", "structure_needs_at_least_one_member")
+                and not f.name.isupper()}
+    if hasattr(value, "__slots__") and not isinstance(value, (str, bytes, int, float)):
+        return {k: plain(getattr(value, k)) for k in value.__slots__}
+    if isinstance(value, (list, tuple, bytes)) or type(value).__name__ == "ndarray":
+        return [plain(v) for v in value]
+    if hasattr(value, "item"):
+        return value.item()
+    return value

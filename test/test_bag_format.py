@@ -210,7 +210,7 @@ def test_cli_info_export_recover_and_errors(tmp_path, capsys):
     assert main(["export", str(bag), "--topic", "/joint_states", "--fields",
                  "position[1],header.stamp.nanosec", "--output", str(csv_path)]) == 0
     rows = csv_path.read_text().splitlines()
-    assert rows[0] == "time,position[1],header.stamp.nanosec" and len(rows) == 101
+    assert rows[0] == "log_time_ns,position[1],header.stamp.nanosec" and len(rows) == 101
     assert rows[5].split(",")[1:] == ["5.0", "4"]
     assert main(["export", str(bag), "--topic", "/joint_states", "--fields", "position", "--output",
                  str(csv_path)]) == 1                               # exists: not overwritten

@@ -10,7 +10,7 @@ import os
 from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
 
-from arm_control.bag.metadata import METADATA_FILE, BagError, read_metadata_file
+from arm_control.bag.metadata import METADATA_FILE, METADATA_RECORD, BagError, read_metadata_file
 from arm_control.bag.qos import profiles_from_yaml
 
 MAGIC = b"\x89MCAP0\r\n"
@@ -119,6 +119,18 @@ class BagReader:
     @property
     def message_count(self):
         return sum(s.statistics.message_count for s in self.summaries)
+
+    def rosbag2_record(self):
+        """The serialized_metadata of the first file's ``rosbag2`` metadata record ('' if none)."""
+        handle = self._handles[0]
+        handle.seek(0)
+        try:
+            for record in SeekingReader(handle).iter_metadata():
+                if record.name == METADATA_RECORD:
+                    return record.metadata.get("serialized_metadata", "")
+        except (McapError, ValueError, EOFError, KeyError):
+            return ""
+        return ""
 
     def size_bytes(self):
         return sum(os.path.getsize(f) for f in self.files)
