@@ -28,7 +28,8 @@ def test_rosbag2_bag_reads_as_rosbags_reads_it(bag):
     assert sum(len(m) for m in got.values()) > 0
     decoded_topics = 0
     for topic, messages in expected.items():
-        assert sorted(got[topic]) == sorted((stamp, raw) for stamp, raw, _ in messages), topic
+        # the same order too: log time, equal times in file order (rosbag2 reads file by file)
+        assert got[topic] == [(s, raw) for s, raw, _ in sorted(messages, key=lambda m: m[0])], topic
         c = channels[topic]
         if c.message_encoding != "cdr":
             continue

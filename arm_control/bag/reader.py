@@ -66,6 +66,11 @@ def split_index(path):
     return (int(tail) if tail.isdigit() else 0, stem)
 
 
+def _keyed(file_index, messages):
+    for k, (_, channel, m) in enumerate(messages):
+        yield m.log_time, file_index, k, channel.topic, m.data, m.publish_time
+
+
 class BagReader:
     def __init__(self, path):
         self.path = path
@@ -138,13 +143,13 @@ class BagReader:
     def messages(self, topics=None, start_ns=None):
         """(topic, data, log_time_ns, publish_time_ns) in log-time order over every file."""
         streams = []
-        for handle in self._handles:
+        # equal log times: the earlier file first, then the file's own order (as rosbag2 reads)
+        for i, handle in enumerate(self._handles):
             handle.seek(0)
             reader = SeekingReader(handle)
-            streams.append(((m.log_time, k, ch.topic, m.data, m.publish_time)
-                            for k, (_, ch, m) in enumerate(reader.iter_messages(
-                                topics=topics, start_time=start_ns, log_time_order=True))))
-        for log_time, _, topic, data, publish_time in heapq.merge(*streams):
+            streams.append(_keyed(i, reader.iter_messages(topics=topics, start_time=start_ns,
+                                                          log_time_order=True)))
+        for log_time, _, _, topic, data, publish_time in heapq.merge(*streams):
             yield topic, data, log_time, publish_time
 
     def close(self):

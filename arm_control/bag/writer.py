@@ -15,7 +15,7 @@ import time
 
 from mcap.writer import CompressionType, Writer
 
-from arm_control.bag.definitions import SCHEMA_ENCODING, full_definition, type_hash
+from arm_control.bag.definitions import schema, type_hash
 from arm_control.bag.metadata import (
     METADATA_RECORD,
     BagError,
@@ -107,18 +107,18 @@ class BagWriter:
         if name in self.topics:
             return
         try:
-            definition = full_definition(type_name)
+            schema(type_name)
         except LookupError as e:
             raise type(e)(f"topic {name}: {e}") from None
         topic = TopicInfo(name, type_name, list(offered_qos_profiles),
                           type_description_hash or type_hash(type_name))
         self.topics[name] = topic
-        self._register(self.file, topic, definition)
+        self._register(self.file, topic)
 
-    def _register(self, f, topic, definition=None):
+    def _register(self, f, topic):
         if topic.type not in f.schema_ids:
-            data = (definition or full_definition(topic.type)).encode()
-            f.schema_ids[topic.type] = f.mcap.register_schema(topic.type, SCHEMA_ENCODING, data)
+            encoding, text = schema(topic.type)
+            f.schema_ids[topic.type] = f.mcap.register_schema(topic.type, encoding, text.encode())
         f.channel_ids[topic.name] = f.mcap.register_channel(
             topic.name, topic.serialization_format, f.schema_ids[topic.type],
             {"offered_qos_profiles": qos_yaml(topic.offered_qos_profiles),

@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 import rclpy
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
@@ -23,8 +24,10 @@ from arm_control.bag.metadata import BagError
 from arm_control.bag.playback import PlaybackClock
 from arm_control.bag.reader import BagReader
 from arm_control.bag.writer_process import set_realtime_priority
-from arm_control.nodes.bag_common import compatible_qos, message_class
+from arm_control.nodes.bag_common import message_class, playback_qos
 from arm_kinematics.nodes.ros_common import Parameter, declare_parameters, run_node
+
+ACK_TIMEOUT = 10.0      # s: how long the end of a bag waits for reliable subscribers' acks
 
 
 def parse_remaps(entries):
@@ -91,12 +94,16 @@ class BagPlayer(Node):
         for topic, channel in sorted(self.reader.channels.items()):
             if wanted and topic not in wanted:
                 continue
+            if channel.message_encoding != "cdr":
+                self.get_logger().error(f"not playing {topic}: serialization format "
+                                        f"{channel.message_encoding!r} is not CDR")
+                continue
             try:
                 msg_type = message_class(channel.type)
             except UnknownTypeError as e:
                 self.get_logger().error(f"not playing {topic}: {e}")
                 continue
-            qos = compatible_qos(channel.offered_qos_profiles)
+            qos = playback_qos(channel.offered_qos_profiles)
             self.publishers_by_topic[topic] = self.create_publisher(msg_type, remap.get(topic, topic), qos)
         if not self.publishers_by_topic:
             raise ValueError(f"{path}: no topic of the bag can be played")
@@ -167,8 +174,16 @@ class BagPlayer(Node):
             with open(self.timing_report, "w") as f:
                 json.dump({"sent": self.sent, "p50_s": p50, "p99_s": p99,
                            "errors_s": self.errors_s}, f)
-        # let reliable subscribers take the last messages before the process ends
-        time.sleep(0.5)
+        # reliable subscribers get the last messages (a burst can be seconds behind) before the
+        # publishers go: wait until each has acknowledged everything, at most ACK_TIMEOUT each
+        deadline = time.monotonic() + ACK_TIMEOUT
+        for publisher in self.publishers_by_topic.values():
+            left = max(0.0, deadline - time.monotonic())
+            try:
+                publisher.wait_for_all_acked(Duration(seconds=left))
+            except Exception:  # noqa: BLE001 - the context went down meanwhile (SIGINT): end anyway
+                break
+        time.sleep(0.2)
         rclpy.try_shutdown(context=self.context)
 
     def timing(self):

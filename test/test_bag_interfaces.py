@@ -1,0 +1,112 @@
+"""What rosbag2 Jazzy records beside plain topics, recorded and played by real processes: action
+feedback and status while a FollowJointTrajectory goal runs, service events of an introspected
+service; and rosbag2's own bags played byte-identical and reliable (no QoS recorded)."""
+import numpy as np
+from bag_helpers import ROSBAG2_DATA, plain, read_mcap_files_with_rosbags, start_recorder, stop
+from closed_loop_rig import Rig, duration
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.service_introspection import ServiceIntrospectionState
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from arm_control.bag import BagReader
+from arm_control.bag.decoding import decoder
+from arm_control.bag.definitions import type_hash
+
+FEEDBACK = "/arm_controller/follow_joint_trajectory/_action/feedback"
+STATUS = "/arm_controller/follow_joint_trajectory/_action/status"
+FEEDBACK_TYPE = "control_msgs/action/FollowJointTrajectory_FeedbackMessage"
+EVENTS = "/probe/_service_event"
+RELIABLE = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def _introspected_trigger(ros):
+    calls = []
+
+    def answer(request, response):
+        calls.append(1)
+        response.success, response.message = True, f"call {len(calls)}"
+        return response
+    service = ros.node.create_service(Trigger, "/probe", answer)
+    service.configure_introspection(ros.node.get_clock(), RELIABLE, ServiceIntrospectionState.CONTENTS)
+    return calls
+
+
+def test_action_feedback_status_and_service_events_recorded_without_an_error(ros, tmp_path):
+    calls = _introspected_trigger(ros)
+    rig = Rig(ros)
+    recorder = start_recorder(ros, tmp_path / "bag")
+    ros.spin_until(lambda: all(f"recording {t}" in recorder.log() for t in (STATUS, EVENTS)), 60.0,
+                   "the recorder to subscribe the action status and the service events")
+    client = ros.node.create_client(Trigger, "/probe")
+    assert ros.call(client, Trigger.Request()).success
+    target = (np.array(rig.states[-1][1]) + 0.05).tolist()
+    handle = rig.send(JointTrajectory(joint_names=[f"joint_{i}" for i in range(1, 7)], points=[
+        JointTrajectoryPoint(positions=target, time_from_start=duration(0.5))]))
+    assert rig.result(handle).error_code == 0
+    ros.spin_until(lambda: "recording " + FEEDBACK in recorder.log(), 30.0, "the feedback topic recorded")
+    assert stop(recorder) == 0
+    log = recorder.log()
+    assert "ERROR" not in log and "not recording" not in log, log
+    with BagReader(str(tmp_path / "bag")) as r:
+        channels = dict(r.channels)
+        feedback = [d for t, d, _, _ in r.messages(topics=[FEEDBACK])]
+    c = channels[FEEDBACK]
+    assert c.type == FEEDBACK_TYPE and c.schema_text.strip()            # rosbag2 leaves it empty
+    assert c.type_description_hash == type_hash(FEEDBACK_TYPE) != ""
+    assert channels[EVENTS].type == "std_srvs/srv/Trigger_Event" and calls
+    # every feedback message decodes from the bag's own schema, by this reader and by rosbags
+    decode = decoder(FEEDBACK, c.type, c.message_encoding, c.schema_encoding, c.schema_text)
+    theirs = read_mcap_files_with_rosbags(tmp_path / "bag")[FEEDBACK]
+    assert sorted(feedback) == sorted(raw for _, raw, _ in theirs) and feedback
+    by_bytes = {raw: value for _, raw, value in theirs}
+    for raw in feedback:
+        msg = decode(raw)
+        assert list(msg.feedback.joint_names) == [f"joint_{i}" for i in range(1, 7)]
+        assert plain(msg.feedback.actual.positions) == plain(by_bytes[raw].feedback.actual.positions)
+    events = read_mcap_files_with_rosbags(tmp_path / "bag")[EVENTS]
+    assert [e.response[0].message for _, _, e in events if e.response][:1] == ["call 1"]
+
+
+def same_cdr(sent, recorded):
+    """Byte-identical but for the 0-3 zero bytes Fast DDS pads a serialized payload with to a
+    multiple of 4 (rosbag2's writer stored it unpadded)."""
+    return (len(sent) == len(recorded) or (len(sent) % 4 == 0 and 0 < len(sent) - len(recorded) < 4)) \
+        and sent[:len(recorded)] == recorded and not any(sent[len(recorded):])
+
+
+def _play_and_take(ros, bag, topics, msg_type=String, params=None):
+    """Play `bag` paused, resume once every topic's reliable raw subscriber has matched the
+    player's publisher; {topic: [bytes]} of what arrived."""
+    got = {t: [] for t in topics}
+    subs = [ros.node.create_subscription(msg_type, t, lambda data, t=t: got[t].append(data), RELIABLE,
+                                         raw=True) for t in topics]
+    player = ros.start("bag_player", {"bag": str(bag), "start_paused": True, **(params or {})})
+    ros.spin_until(lambda: all(s.get_publisher_count() for s in subs), 60.0, "the player's publishers")
+    ros.call(ros.node.create_client(Trigger, "/bag_player/resume"), Trigger.Request())
+    ros.processes.remove(player)      # it ends when the bag is done: its exit code is checked
+    return got, player
+
+
+def test_a_rosbag2_bag_without_qos_is_played_reliable_byte_identical(ros):
+    bag = ROSBAG2_DATA / "wbag"                      # 6,074 messages on 8 topics, no QoS recorded
+    expected = read_mcap_files_with_rosbags(bag)
+    got, player = _play_and_take(ros, bag, sorted(expected))
+    total = sum(len(v) for v in expected.values())
+    ros.spin_until(lambda: sum(len(v) for v in got.values()) >= total, 120.0, f"all {total} messages")
+    assert player.popen.wait(timeout=30) == 0, player.log()
+    for topic, messages in expected.items():
+        recorded = [raw for _, raw, _ in sorted(messages, key=lambda m: m[0])]
+        assert len(got[topic]) == len(recorded), topic
+        assert all(same_cdr(a, b) for a, b in zip(got[topic], recorded, strict=True)), topic
+
+
+def test_rosbag2_talker_bag_played_byte_identical(ros):
+    bag = ROSBAG2_DATA / "talker"                    # metadata version 4, QoS as integers
+    expected = [raw for _, raw, _ in read_mcap_files_with_rosbags(bag)["/topic"]]
+    got, player = _play_and_take(ros, bag, ["/topic"], params={"topics": ["/topic"]})
+    ros.spin_until(lambda: len(got["/topic"]) >= len(expected), 60.0, "the talker's messages")
+    assert len(got["/topic"]) == len(expected)
+    assert all(same_cdr(a, b) for a, b in zip(got["/topic"], expected, strict=True))
+    assert player.popen.wait(timeout=30) == 0, player.log()
