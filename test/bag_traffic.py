@@ -69,6 +69,8 @@ def main():
                    help="comma-separated subset (/flood: small messages at the joint rate)")
     p.add_argument("--wait", type=float, default=0.0, help="s to wait for a subscriber per topic")
     p.add_argument("--report", required=True, help="JSON file for the counts sent")
+    p.add_argument("--times", action="store_true",
+                   help="also report each message's publish time (ns since the epoch) per topic")
     a = p.parse_args()
     rclpy.init()
     node = rclpy.create_node("bag_traffic")
@@ -81,6 +83,7 @@ def main():
             p.get_subscription_count() == 0 for p in pubs.values()):
         time.sleep(0.05)
     sent = {t: 0 for t in chosen}
+    sent_at = {t: [] for t in chosen}
     # A message of topic t is due when its share of the joint rate reaches the next integer.
     # Every tick due by now is published in one go, then the loop sleeps: the rate holds even
     # when a tick is shorter than a sleep (20 kHz), and a stall is caught up, not skipped.
@@ -95,13 +98,15 @@ def main():
                 if int((tick + 1) * share) > int(tick * share):
                     pubs[t].publish(TOPICS[t][1](sent[t]))
                     sent[t] += 1
+                    if a.times:
+                        sent_at[t].append(time.time_ns())
             tick += 1
         time.sleep(max(0.0005, start + tick / a.joint_rate - time.monotonic()))
     elapsed = time.monotonic() - start
     sent["/robot_description"] = 1
     time.sleep(1.0)     # reliable delivery of the tail before the writers go away
     with open(a.report, "w") as f:
-        json.dump({"sent": sent, "elapsed_s": elapsed}, f)
+        json.dump({"sent": sent, "elapsed_s": elapsed, **({"sent_at": sent_at} if a.times else {})}, f)
     node.destroy_node()
     rclpy.try_shutdown()
 

@@ -138,7 +138,8 @@ def test_recover_keeps_every_complete_chunk(tmp_path):
     (bag / "metadata.yaml").unlink()
     with pytest.raises(BagError, match="truncated.*recover"):
         BagReader(str(bag))
-    [result] = recover(str(bag))
+    [result], backup = recover(str(bag))
+    assert backup == ""                              # there was no metadata.yaml to keep
     assert result.repaired and result.messages_kept == expected and result.bytes_dropped > 0
     messages, _ = read_with_rosbags(bag)
     assert sum(len(v) for v in messages.values()) == expected
@@ -219,10 +220,25 @@ def test_cli_info_export_recover_and_errors(tmp_path, capsys):
                  "--output", str(tmp_path / "n.csv")]) == 1
     assert "no topic '/nope'" in capsys.readouterr().err and not (tmp_path / "n.csv").exists()
     assert main(["recover", str(bag)]) == 0
-    assert "complete, 101 messages" in capsys.readouterr().out
+    assert "nothing needs recovery" in capsys.readouterr().out
     assert main(["info", str(tmp_path / "missing")]) == 1
     err = capsys.readouterr().err
     assert "missing" in err and "Traceback" not in err
     with pytest.raises(SystemExit) as e:
         main(["--help"])
     assert e.value.code == 0 and "arm-bag export" in capsys.readouterr().out
+
+
+def test_recover_leaves_a_complete_bag_untouched_and_backs_up_what_it_rewrites(tmp_path):
+    import shutil
+    bag = write_bag(tmp_path / "ok", n=200)
+    before = {p.name: p.read_bytes() for p in bag.iterdir()}
+    results, backup = recover(str(bag))
+    assert backup is None and not any(r.repaired for r in results)
+    assert {p.name: p.read_bytes() for p in bag.iterdir()} == before       # byte for byte, no new file
+    # a stale metadata.yaml (one file more than it lists) is rewritten, the old one kept
+    stale = (bag / "metadata.yaml").read_text()
+    shutil.copy(bag / "ok_0.mcap", bag / "ok_1.mcap")
+    results, backup = recover(str(bag))
+    assert backup == str(bag / "metadata.yaml.bak") and (bag / "metadata.yaml.bak").read_text() == stale
+    assert "ok_1.mcap" in (bag / "metadata.yaml").read_text()

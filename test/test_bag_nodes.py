@@ -23,10 +23,12 @@ from bag_helpers import (
     start_recorder,
     stop,
 )
+from diagnostic_msgs.msg import DiagnosticStatus
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from arm_control.bag import BagWriter, OfferedQoS
+from arm_kinematics.nodes.ros_common import LATCHED
 
 ARM_BAG = os.path.join(os.path.dirname(sys.executable), "arm-bag")
 
@@ -100,7 +102,7 @@ def test_sigkill_then_recover_keeps_every_complete_chunk(ros, tmp_path):
     assert probe.returncode == 1 and "truncated" in probe.stderr and "recover" in probe.stderr
     result = subprocess.run([ARM_BAG, "recover", str(bag), "--json"], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
-    [report] = json.loads(result.stdout)
+    [report] = json.loads(result.stdout)["files"]
     assert report["repaired"] and report["messages_kept"] == sum(sent.values())   # lost: 0
     assert_every_message_recorded(bag, sent)
     assert (bag / "bag_0.mcap.damaged").exists()
@@ -116,9 +118,6 @@ def test_stop_service_ends_with_a_complete_bag(ros, tmp_path):
 
 
 def test_status_counts_what_was_recorded_per_topic_and_is_not_recorded_itself(ros, tmp_path):
-    from diagnostic_msgs.msg import DiagnosticStatus
-
-    from arm_kinematics.nodes.ros_common import LATCHED
     statuses = []
     ros.node.create_subscription(DiagnosticStatus, "/bag_recorder/status", statuses.append, LATCHED)
     rec = start_recorder(ros, tmp_path / "bag")
@@ -233,28 +232,38 @@ def test_player_pause_step_resume(ros, tmp_path):
     assert player.popen.wait(timeout=10) == 0
 
 
-def test_sigkill_mid_traffic_recover_keeps_a_gapless_prefix(ros, tmp_path):
-    # Killed while messages flow: the open chunk is lost, every completed chunk is kept, so each
-    # topic keeps messages 0..k-1 with no gap; recover reports how many it kept.
+def test_sigkill_mid_traffic_recover_keeps_99_percent_of_what_was_published(ros, tmp_path):
+    # Killed while messages flow: the open chunk (at most FLUSH_PERIOD old) and the batch not yet
+    # handed to the writer are lost, every completed chunk is kept, so each topic keeps messages
+    # 0..k-1 with no gap: at least 99 % of what the publisher had sent when the kill came.
     rec = start_recorder(ros, tmp_path / "bag")
     report = tmp_path / "sent.json"
-    traffic = ros.start("python", args=[TRAFFIC, "--duration", "6", "--topics", "/joint_states",
-                                        "--wait", "30", "--report", str(report)])
-    ros.spin_until(lambda: "recording /joint_states" in rec.log(), 60, "the recorder to subscribe")
-    time.sleep(2.5)
+    traffic = ros.start("python", args=[TRAFFIC, "--duration", "10", "--topics", "/joint_states",
+                                        "--wait", "30", "--report", str(report), "--times"])
+    counts = []
+    ros.node.create_subscription(DiagnosticStatus, "/bag_recorder/status", counts.append, LATCHED)
+
+    def recorded():
+        values = {kv.key: kv.value for kv in counts[-1].values} if counts else {}
+        return int(values.get("/joint_states", 0))
+    # the kill comes once the recorder has 6,000 messages (6 s at 1 kHz), however slow the start
+    ros.spin_until(lambda: recorded() >= 6000, 120, "the recorder to record 6,000 messages")
+    killed_ns = time.time_ns()
     os.killpg(rec.popen.pid, signal.SIGKILL)
     rec.popen.wait()
     assert traffic.popen.wait(timeout=60) == 0
     ros.processes.remove(traffic)
-    sent = json.loads(report.read_text())["sent"]["/joint_states"]
+    sent_at = json.loads(report.read_text())["sent_at"]["/joint_states"]
+    published = sum(1 for t in sent_at if t <= killed_ns)
     result = subprocess.run([ARM_BAG, "recover", str(tmp_path / "bag")], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert "recovered" in result.stdout and "kept" in result.stdout
     messages, _ = read_with_rosbags(tmp_path / "bag")
     kept = seqs(messages["/joint_states"])
-    assert 0 < len(kept) < sent and kept == list(range(len(kept)))
-    print(f"SIGKILL mid-traffic: kept {len(kept)} of {sent} sent ({sent - len(kept)} lost: the open "
-          "chunk and what was sent after the kill)")
+    assert kept == list(range(len(kept)))
+    print(f"SIGKILL mid-traffic: kept {len(kept)} of {published} published up to the kill "
+          f"({100 * len(kept) / published:.2f} %)")
+    assert len(kept) >= 0.99 * published
 
 
 def test_bringup_record_starts_a_recorder(ros, tmp_path):

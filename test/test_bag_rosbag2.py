@@ -83,3 +83,15 @@ def test_service_event_export_has_integer_ns_and_full_sequences(tmp_path, capsys
     for row, (_, _, event) in zip(rows[1:], expected, strict=True):
         assert row[2:4] == ([str(event.request[0].a), str(event.request[0].b)] if event.request else ["", ""])
         assert row[4] == (str(event.response[0].sum) if event.response else "")
+
+
+@pytest.mark.parametrize("bag", [b for b in BAGS if b.is_dir() and (b / "metadata.yaml").exists()],
+                         ids=lambda p: p.name)
+def test_recover_leaves_rosbag2s_complete_bags_byte_identical(bag, tmp_path, capsys):
+    import shutil
+    copy = tmp_path / bag.name
+    shutil.copytree(bag, copy)
+    before = {p.name: p.read_bytes() for p in copy.iterdir()}
+    assert main(["recover", str(copy)]) == 0
+    assert "nothing needs recovery" in capsys.readouterr().out
+    assert {p.name: p.read_bytes() for p in copy.iterdir()} == before

@@ -63,10 +63,16 @@ def _export(args):
 
 def _recover(args):
     from arm_control.bag.recover import recover
-    results = recover(args.bag)
+    results, backup = recover(args.bag)
     if args.json:
-        print(json.dumps([{"file": r.path, "repaired": r.repaired, "messages_kept": r.messages_kept,
-                           "bytes_dropped": r.bytes_dropped} for r in results], indent=2))
+        print(json.dumps({"files": [{"file": r.path, "repaired": r.repaired, "messages_kept": r.messages_kept,
+                                     "bytes_dropped": r.bytes_dropped} for r in results],
+                          "metadata_rewritten": backup is not None, "metadata_backup": backup or None},
+                         indent=2))
+        return
+    if backup is None:
+        print(f"{args.bag}: complete bag ({sum(r.messages_kept for r in results)} messages in "
+              f"{len(results)} file(s)); nothing needs recovery, nothing was changed")
         return
     for r in results:
         if r.repaired:
@@ -74,7 +80,8 @@ def _recover(args):
                   f"{r.bytes_dropped} bytes (the original is kept as {r.path}.damaged)")
         else:
             print(f"{r.path}: complete, {r.messages_kept} messages, left as it is")
-    print(f"kept {sum(r.messages_kept for r in results)} messages in total; metadata.yaml rebuilt")
+    saved = f" (the old one kept as {backup})" if backup else ""
+    print(f"kept {sum(r.messages_kept for r in results)} messages in total; metadata.yaml rebuilt{saved}")
 
 
 def main(argv=None):

@@ -4,10 +4,12 @@ A recorder killed by SIGKILL or a power cut leaves `<name>_<i>.mcap` without its
 summary (and metadata.yaml missing or stale). Every chunk that reached the disk is complete
 and CRC-checked, so the records are read front to back until the first incomplete one, and the
 schemas, channels and messages found are written to a new, indexed file in place of the
-damaged one, which is kept as `<file>.damaged`. metadata.yaml is then rebuilt from all files.
+damaged one, which is kept as `<file>.damaged`. metadata.yaml is then rebuilt from all files
+(the old one kept as `metadata.yaml.bak`). A complete bag is left as it is, byte for byte.
 """
 import dataclasses
 import os
+import shutil
 
 from mcap.reader import SeekingReader
 from mcap.records import Channel, Message, Schema
@@ -15,12 +17,14 @@ from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
 from arm_control.bag.metadata import (
+    METADATA_FILE,
     METADATA_RECORD,
     BagError,
     FileInfo,
     TopicInfo,
     bag_metadata,
     dump_yaml,
+    read_metadata_file,
     write_metadata_file,
 )
 from arm_control.bag.qos import profiles_from_yaml
@@ -112,10 +116,32 @@ def _rewrite(r, metadata):
     os.replace(tmp, r.path)
 
 
+def _metadata_is_current(directory, names):
+    """metadata.yaml exists, parses, and lists exactly the bag's .mcap files."""
+    try:
+        info = read_metadata_file(directory)
+    except BagError:
+        return False
+    return sorted(info.get("relative_file_paths") or []) == sorted(names)
+
+
+def _backup(path):
+    """Copy `path` to `path.bak` (then .bak1, ...) before it is rewritten; the backup's name."""
+    target, n = path + ".bak", 0
+    while os.path.exists(target):
+        n += 1
+        target = f"{path}.bak{n}"
+    shutil.copy2(path, target)
+    return target
+
+
 def recover(directory):
     """Repair every damaged .mcap file of the bag in `directory`; rebuild metadata.yaml.
 
-    Returns one RecoveredFile per file (messages kept, bytes of the dropped tail)."""
+    A complete bag (every file with its footer, metadata.yaml listing them) is left untouched:
+    every result says repaired=False and nothing is written. Otherwise each damaged file is
+    kept as `<file>.damaged` and an existing metadata.yaml is copied to `metadata.yaml.bak`
+    before a new one is written. Returns one RecoveredFile per file."""
     if not os.path.isdir(directory):
         raise BagError(f"{directory}: not a bag directory")
     names = sorted((n for n in os.listdir(directory) if n.endswith(".mcap")), key=split_index)
@@ -129,6 +155,8 @@ def recover(directory):
             results.append(_complete(path))
         except BagError:
             results.append(salvage(path))
+    if not any(r.repaired for r in results) and _metadata_is_current(directory, names):
+        return results, None
     for r in results:
         for m in r.messages if r.repaired else ():
             if m.channel_id not in r.channels:
@@ -139,5 +167,7 @@ def recover(directory):
     for r in results:
         if r.repaired:
             _rewrite(r, metadata)
+    old = os.path.join(directory, METADATA_FILE)
+    backup = _backup(old) if os.path.exists(old) else None
     write_metadata_file(directory, metadata)
-    return results
+    return results, backup or ""

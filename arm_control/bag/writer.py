@@ -31,7 +31,7 @@ COMPRESSION = {"none": CompressionType.NONE, "zstd": CompressionType.ZSTD, "lz4"
 PROFILE = "ros2"
 LIBRARY = "arm_suite bag writer (python mcap)"
 CHUNK_SIZE = 256 * 1024      # bytes of messages per chunk: what a crash can lose at most
-FLUSH_PERIOD = 0.5           # s: an open chunk older than this is written out
+FLUSH_PERIOD = 0.02          # s: an open chunk older than this is written out (a SIGKILL loses at most that)
 
 
 class DirectFile:
