@@ -2,7 +2,9 @@
 
 The stand-in for `ros2 launch` on machines without launch_ros. Every node gets the same
 ``--ros-args`` (robot, parameter file), SIGINT/SIGTERM are forwarded to all of them, and if one
-node dies the others are stopped and bringup exits with that node's code. Pure: no rclpy here.
+node dies the others are stopped and bringup exits with that node's code (non-zero, naming it);
+a node that ends cleanly on its own (bag_recorder after ~/stop) ends the suite, exit 0 if every
+node then stops cleanly. Only exit 0 counts as clean. Pure: no rclpy here.
 The robot is loaded once before any node starts: a robot that cannot load stops bringup with
 the loader's message (file, key, what to change) instead of five failing nodes.
 
@@ -56,12 +58,15 @@ def find_executable(name):
 
 
 def describe_exit(code):
-    """' (killed by SIGKILL)' for a negative Popen code, '' otherwise."""
+    """' (killed by SIGKILL)' for a negative Popen code, ' (stopped by SIGINT during start-up)'
+    for 128 + SIGINT/SIGTERM (what a node exits with when stopped before it ran), '' otherwise."""
     if code is not None and code < 0:
         try:
             return f" (killed by {signal.Signals(-code).name})"
         except ValueError:
             return f" (killed by signal {-code})"
+    if code in (128 + signal.SIGINT, 128 + signal.SIGTERM):
+        return f" (stopped by {signal.Signals(code - 128).name} during start-up: it never ran)"
     return ""
 
 
@@ -93,6 +98,9 @@ class Bringup:
         while not self.stopping:
             for name, p in self.processes.items():
                 code = p.poll()
+                if code == 0:       # it ended on request (bag_recorder's ~/stop): end the suite
+                    self.log(f"[arm_bringup] {name} ended cleanly (exit 0); stopping the others")
+                    return self.stop()
                 if code is not None:
                     self.log(f"[arm_bringup] {name} exited with code {code}{describe_exit(code)}; "
                              "stopping the others")
@@ -120,7 +128,9 @@ class Bringup:
                 self.log(f"[arm_bringup] {name} did not stop within {STOP_GRACE:g} s; killing it")
                 p.kill()
                 code = p.wait()
-            if code not in (0, -signal.SIGINT, 130):
+            # only 0 is a clean stop: 130/143 is a node stopped before it ran (a recorder then
+            # wrote no bag), -2 one that Ctrl-C killed with a traceback
+            if code != 0:
                 self.log(f"[arm_bringup] {name} stopped with code {code}{describe_exit(code)}")
                 worst = worst or (code if code > 0 else 1)
         if self.processes:

@@ -69,6 +69,21 @@ def test_bringup_exits_non_zero_when_a_node_dies(ros, robot_path):
     assert "sim_driver exited with code -9 (killed by SIGKILL); stopping the others" in proc.log()
 
 
+def test_recorder_stop_service_ends_the_bringup_cleanly_with_exit_0(ros, robot_path, tmp_path):
+    from bag_helpers import read_with_rosbags
+    from std_srvs.srv import Trigger
+    proc = start_bringup(ros, robot_path, "--record", str(tmp_path / "run"))
+    ros.spin_until(lambda: "recording /joint_states" in proc.log(), 60.0, "the recorder to subscribe")
+    response = ros.call(ros.node.create_client(Trigger, "/bag_recorder/stop"), Trigger.Request())
+    assert response.success
+    assert proc.popen.wait(timeout=30) == 0, proc.log()
+    ros.processes.remove(proc)
+    log = proc.log()
+    assert "bag_recorder ended cleanly (exit 0); stopping the others" in log
+    assert "all nodes stopped cleanly" in log and not child_pids(proc.popen.pid)
+    assert read_with_rosbags(tmp_path / "run")[0]["/joint_states"]
+
+
 def test_bringup_rejects_an_unknown_node(ros, robot_path):
     proc = ros.start("arm_bringup", args=["--nodes", "no_such_node"])
     assert proc.popen.wait(timeout=20) == 2

@@ -34,6 +34,23 @@ CHUNK_SIZE = 256 * 1024      # bytes of messages per chunk: what a crash can los
 FLUSH_PERIOD = 0.02          # s: an open chunk older than this is written out (a SIGKILL loses at most that)
 
 
+def remove_empty_bag(directory):
+    """Remove a bag directory this suite created that holds no message (a recording stopped
+    during start-up): its metadata.yaml and .mcap files, then the directory if nothing else is
+    in it. Anything else is left where it is."""
+    try:
+        names = os.listdir(directory)
+    except OSError:
+        return
+    for name in names:
+        if name == "metadata.yaml" or name.endswith((".mcap", ".tmp")):
+            os.remove(os.path.join(directory, name))
+    try:
+        os.rmdir(directory)
+    except OSError:
+        pass
+
+
 class DirectFile:
     """A write-only file without a user-space buffer: what write() returned is in the kernel."""
 

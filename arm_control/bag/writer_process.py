@@ -11,12 +11,15 @@ If the recorder dies, the child sees the pipe close and finishes the bag properl
 """
 import multiprocessing
 import os
+import signal
 import sys
 
 from arm_control.bag.definitions import full_definition
 from arm_control.bag.metadata import BagError
+from arm_control.bag.writer import remove_empty_bag
 
 BATCH = 512
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 def set_realtime_priority(priority, all_threads=False):
@@ -34,20 +37,22 @@ def set_realtime_priority(priority, all_threads=False):
 
 
 def _serve(conn, directory, options, priority=0):
-    import signal
-
     from arm_control.bag.writer import BagWriter
     # Ctrl-C / SIGTERM reach the whole process group: the recorder decides when the bag ends
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)    # ignored now, no longer blocked
     set_realtime_priority(priority, all_threads=True)
     try:
         writer = BagWriter(directory, **options)
     except (BagError, OSError) as e:
         conn.send(("error", str(e)))
         return
-    conn.send(("ok", writer.directory))
     try:
+        try:
+            conn.send(("ok", writer.directory))
+        except OSError:         # the recorder is already gone: finish the (empty) bag below
+            return
         while True:
             try:
                 item = conn.recv()
@@ -83,18 +88,39 @@ class BagWriterProcess:
         self.process = context.Process(target=_serve, args=(child, directory, options, realtime_priority),
                                        daemon=False,
                                        name="bag_writer")
-        self.process.start()
+        self.directory = directory
+        # The child starts with SIGINT/SIGTERM blocked (the mask is inherited through exec) so a
+        # Ctrl-C to the process group during its start-up cannot kill it half-way; here they
+        # stay pending and arrive once it runs.
+        mask = signal.pthread_sigmask(signal.SIG_BLOCK, STOP_SIGNALS)
+        try:
+            self.process.start()
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
         child.close()
-        kind, detail = self._reply()
+        try:
+            kind, detail = self._reply()
+        except BaseException:                # a stop signal while the child starts up
+            self.abort()
+            raise
         if kind != "ok":
             self.process.join()
             raise BagError(detail)
-        self.directory = detail
         self.pending = []
         self.counts = {}          # topic -> messages written (BagWriter keeps them in its topics)
         self.payload_bytes = 0
         self.files = []
         self.closed = False
+
+    def abort(self):
+        """Stop before recording anything: the child finishes whatever it created (it sees the
+        pipe close), then the empty bag is removed."""
+        self.conn.close()
+        self.process.join(timeout=30)
+        if self.process.exitcode is None:
+            self.process.kill()
+            self.process.join()
+        remove_empty_bag(self.directory)
 
     def _send(self, item):
         try:

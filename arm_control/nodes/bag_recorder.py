@@ -12,6 +12,24 @@ lost to the recorder (a volatile reader is not sent the past), so a client can w
 it starts what is to be recorded. The bag format is
 arm_control.bag (pure); this node only subscribes and hands bytes over.
 """
+# ruff: noqa: E402 - the stop handlers below come before the imports they guard
+import os
+import signal
+import sys
+
+
+def _stopped_while_importing(signum, frame):
+    # Ctrl-C / SIGTERM while Python imports rclpy (the first ~0.5 s): one line, no traceback,
+    # nothing created yet. main() hands the signals back before the node starts.
+    print(f"[bag_recorder] stopped by {signal.Signals(signum).name} during start-up: nothing was "
+          "recorded, no bag written", flush=True)
+    raise SystemExit(128 + signum)
+
+
+if os.path.basename(sys.argv[0] if sys.argv else "") == "bag_recorder":    # the executable only
+    for _signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(_signum, _stopped_while_importing)
+
 import re
 import time
 
@@ -22,7 +40,7 @@ from std_srvs.srv import Trigger
 
 from arm_control.bag.definitions import UnknownTypeError
 from arm_control.bag.metadata import BagError
-from arm_control.bag.writer import COMPRESSION, BagWriter
+from arm_control.bag.writer import COMPRESSION, BagWriter, remove_empty_bag
 from arm_control.bag.writer_process import BagWriterProcess, set_realtime_priority
 from arm_control.nodes.bag_common import compatible_qos, message_class, offered_qos
 from arm_kinematics.nodes.ros_common import LATCHED, Parameter, declare_parameters, run_node
@@ -71,11 +89,39 @@ PARAMETERS = (
 )
 
 
+def _stop_signal(error):
+    """The signal a start-up exception stands for (Ctrl-C's KeyboardInterrupt, run_node's
+    StartupInterrupted(signum)), or None for any other error."""
+    if isinstance(error, KeyboardInterrupt):
+        return signal.SIGINT
+    if type(error).__name__ == "StartupInterrupted":
+        return signal.Signals(error.args[0] if error.args else signal.SIGINT)
+    return None
+
+
 class BagRecorder(Node):
     exit_code = 0       # 1 once recording failed after start-up
 
     def __init__(self):
-        super().__init__("bag_recorder")
+        self.writer = None
+        try:
+            super().__init__("bag_recorder")
+            self._construct()
+        except BaseException as e:
+            if self.writer is not None:
+                self._abort_start()
+            stop = _stop_signal(e)
+            if stop is None and not rclpy.ok():
+                # rclpy's SIGTERM handler shut the context down and construction failed on it
+                stop = signal.SIGTERM
+            if stop is None:
+                raise
+            # one line and 128 + the signal: a caller (bringup) must not take this for a run
+            print(f"[bag_recorder] stopped by {stop.name} during start-up: nothing was recorded, "
+                  "no bag written", flush=True)
+            raise SystemExit(128 + stop) from None
+
+    def _construct(self):
         p = declare_parameters(self, PARAMETERS)
         output = p.output
         topics = p.topics
@@ -99,6 +145,18 @@ class BagRecorder(Node):
             self.writer = BagWriterProcess(output, realtime_priority=priority, **options)   # BagError: exit 2
         else:
             self.writer = BagWriter(output, **options)
+        self._start(priority, progress_period)
+
+    def _abort_start(self):
+        """A stop (or a failure) before the node ran: no bag is left behind. The writer finishes
+        what it created and, nothing being recorded yet, the empty directory is removed."""
+        self.stopped = True
+        try:
+            self.writer.close()
+        finally:
+            remove_empty_bag(self.writer.directory)
+
+    def _start(self, priority, progress_period):
         refused = set_realtime_priority(priority, all_threads=True)   # DDS threads included
         if refused:
             self.get_logger().warn(f"realtime_priority {priority} refused ({refused}); normal scheduling")
@@ -248,6 +306,8 @@ class BagRecorder(Node):
 
 
 def main(args=None):
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     try:
         run_node(BagRecorder, args, PARAMETERS)
     except BagError as e:               # output exists or cannot be created
