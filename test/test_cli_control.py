@@ -5,7 +5,6 @@ import json
 import os
 import signal
 import subprocess
-import time
 
 import numpy as np
 from bag_helpers import JOINT_STATE, joint_state_cdr, read_with_rosbags
@@ -133,15 +132,22 @@ def test_bag_info_export_and_play(ros, tmp_path):
 def test_record_until_sigint_leaves_a_readable_bag(ros, tmp_path):
     ros.start("sim_driver", {"robot": PUMA, "publish_rate": 100.0})
     out = tmp_path / "recorded"
+    # Load-robust: SIGINT once the recorder says (its ~/status) it has recorded 30 states, not
+    # after a fixed time; a stop during its start-up is another test (test_bag_stop.py).
+    statuses = []
+    ros.node.create_subscription(DiagnosticStatus, "/bag_recorder/status", statuses.append, LATCHED)
+
+    def recorded():
+        values = {kv.key: kv.value for kv in statuses[-1].values} if statuses else {}
+        return int(values.get("/joint_states", 0))
     recorder = subprocess.Popen([ARM_SUITE, "record", str(out), "--topics", "/joint_states"], env=ros.env,
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
-        deadline = time.monotonic() + 30.0
-        while not list(out.glob("*.mcap")) and time.monotonic() < deadline:   # the recorder is up
-            time.sleep(0.2)
-        time.sleep(2.0)
+        ros.spin_until(lambda: recorded() >= 30 or recorder.poll() is not None, 120.0,
+                       "the recorder to record 30 /joint_states")
+        assert recorder.poll() is None
         recorder.send_signal(signal.SIGINT)    # to arm-suite only: it must forward it
-        code = recorder.wait(timeout=30)
+        code = recorder.wait(timeout=60)
     finally:
         recorder.kill() if recorder.poll() is None else None
     log = recorder.stdout.read()
@@ -149,5 +155,5 @@ def test_record_until_sigint_leaves_a_readable_bag(ros, tmp_path):
     info = subprocess.run([ARM_BAG, "info", str(out), "--json"], env=ros.env, capture_output=True, text=True,
                           timeout=60)
     assert info.returncode == 0, info.stderr
-    assert json.loads(info.stdout)["message_count"] > 20, info.stdout
-    assert len(read_with_rosbags(out)[0]["/joint_states"]) > 20
+    assert json.loads(info.stdout)["message_count"] >= 30, info.stdout
+    assert len(read_with_rosbags(out)[0]["/joint_states"]) >= 30
