@@ -2,7 +2,15 @@
 feedback and status while a FollowJointTrajectory goal runs, service events of an introspected
 service; and rosbag2's own bags played byte-identical and reliable (no QoS recorded)."""
 import numpy as np
-from bag_helpers import ROSBAG2_DATA, plain, read_mcap_files_with_rosbags, start_recorder, stop
+import pytest
+from bag_helpers import (
+    ROSBAG2_DATA,
+    plain,
+    read_mcap_files_with_rosbags,
+    rosbag2_test_bags,
+    start_recorder,
+    stop,
+)
 from closed_loop_rig import Rig, duration
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.service_introspection import ServiceIntrospectionState
@@ -102,11 +110,52 @@ def test_a_rosbag2_bag_without_qos_is_played_reliable_byte_identical(ros):
         assert all(same_cdr(a, b) for a, b in zip(got[topic], recorded, strict=True)), topic
 
 
-def test_rosbag2_talker_bag_played_byte_identical(ros):
-    bag = ROSBAG2_DATA / "talker"                    # metadata version 4, QoS as integers
-    expected = [raw for _, raw, _ in read_mcap_files_with_rosbags(bag)["/topic"]]
-    got, player = _play_and_take(ros, bag, ["/topic"], params={"topics": ["/topic"]})
-    ros.spin_until(lambda: len(got["/topic"]) >= len(expected), 60.0, "the talker's messages")
-    assert len(got["/topic"]) == len(expected)
-    assert all(same_cdr(a, b) for a, b in zip(got["/topic"], expected, strict=True))
-    assert player.popen.wait(timeout=30) == 0, player.log()
+def _playable(bag):
+    """{topic: message class} of the bag's topics whose type is installed here (CDR ones)."""
+    from arm_control.bag.definitions import UnknownTypeError
+    from arm_control.nodes.bag_common import message_class
+    out = {}
+    with BagReader(str(bag)) as r:
+        for topic, c in r.channels.items():
+            try:
+                if c.message_encoding == "cdr":
+                    out[topic] = message_class(c.type)
+            except UnknownTypeError:
+                pass
+    return out
+
+
+# Every node publishes on these two: played under other names, so only the bag's messages count.
+GRAPH_TOPICS = ("/rosout", "/parameter_events")
+
+
+@pytest.mark.parametrize("bag", [b for b in rosbag2_test_bags() if b.name != "wbag"], ids=lambda p: p.name)
+def test_each_rosbag2_bag_played_byte_identical_or_refused_in_one_line(ros, bag):
+    expected = read_mcap_files_with_rosbags(bag)
+    playable = _playable(bag)
+    if not playable:            # test_msgs, example_interfaces: not installed on this machine
+        player = ros.start("bag_player", {"bag": str(bag)})
+        assert player.popen.wait(timeout=60) == 2
+        ros.processes.remove(player)
+        log = player.log()
+        assert "Traceback" not in log and "cannot start" in log and "no topic of the bag can be played" in log
+        assert all(f"not playing {t}" in log for t in expected), log
+        return
+    names = {t: "/replay" + t if t in GRAPH_TOPICS else t for t in playable}
+    remap = [f"{t}:={names[t]}" for t in playable if names[t] != t]
+    got = {t: [] for t in playable}
+    subs = [ros.node.create_subscription(cls, names[t], lambda data, t=t: got[t].append(data), RELIABLE,
+                                         raw=True) for t, cls in playable.items()]
+    params = {"bag": str(bag), "start_paused": True, "rate": 5.0, "topics": sorted(playable)}
+    if remap:
+        params["remap"] = "[" + ", ".join(f"'{r}'" for r in remap) + "]"
+    player = ros.start("bag_player", params)
+    ros.spin_until(lambda: all(s.get_publisher_count() for s in subs), 60.0, "the player's publishers")
+    ros.call(ros.node.create_client(Trigger, "/bag_player/resume"), Trigger.Request())
+    ros.processes.remove(player)
+    want = {t: [raw for _, raw, _ in sorted(expected.get(t, []), key=lambda m: m[0])] for t in playable}
+    ros.spin_until(lambda: all(len(got[t]) >= len(want[t]) for t in playable), 120.0, "every played message")
+    assert player.popen.wait(timeout=60) == 0, player.log()
+    for t in playable:
+        assert len(got[t]) == len(want[t]), t
+        assert all(same_cdr(a, b) for a, b in zip(got[t], want[t], strict=True)), t
