@@ -242,3 +242,25 @@ def test_recover_leaves_a_complete_bag_untouched_and_backs_up_what_it_rewrites(t
     results, backup = recover(str(bag))
     assert backup == str(bag / "metadata.yaml.bak") and (bag / "metadata.yaml.bak").read_text() == stale
     assert "ok_1.mcap" in (bag / "metadata.yaml").read_text()
+
+
+def test_idl_only_type_gets_rosbag2s_ros2idl_schema(tmp_path, monkeypatch):
+    from arm_control.bag import definitions
+    share = tmp_path / "share"
+    (share / "ament_index" / "resource_index" / "packages").mkdir(parents=True)
+    (share / "ament_index" / "resource_index" / "packages" / "idl_pkg").write_text("")
+    (share / "idl_pkg" / "msg").mkdir(parents=True)
+    outer = ('#include "idl_pkg/msg/Inner.idl"\n'
+             "module idl_pkg { module msg { struct Outer { idl_pkg::msg::Inner a; }; }; };\n")
+    inner = "module idl_pkg { module msg { struct Inner { double x; }; }; };\n"
+    (share / "idl_pkg" / "msg" / "Outer.idl").write_text(outer)
+    (share / "idl_pkg" / "msg" / "Inner.idl").write_text(inner)
+    monkeypatch.setenv("AMENT_PREFIX_PATH", str(tmp_path))
+    definitions.schema.cache_clear()
+    try:
+        encoding, text = definitions.schema("idl_pkg/msg/Outer")
+    finally:
+        definitions.schema.cache_clear()
+    assert encoding == "ros2idl"
+    assert text == (DELIMITER + "IDL: idl_pkg/msg/Outer\n" + outer
+                    + "\n" + DELIMITER + "IDL: idl_pkg/msg/Inner\n" + inner)

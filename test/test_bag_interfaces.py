@@ -159,3 +159,42 @@ def test_each_rosbag2_bag_played_byte_identical_or_refused_in_one_line(ros, bag)
     for t in playable:
         assert len(got[t]) == len(want[t]), t
         assert all(same_cdr(a, b) for a, b in zip(got[t], want[t], strict=True)), t
+
+
+def test_player_offers_the_recorded_qos_in_full_and_reliable_for_mixed_offers(ros, tmp_path):
+    from rclpy.duration import Duration
+    from rclpy.qos import DurabilityPolicy, LivelinessPolicy
+
+    from arm_control.bag import BagWriter, OfferedQoS
+    from arm_control.nodes.bag_common import playback_qos
+    kept = OfferedQoS(history="keep_last", depth=5, reliability="best_effort", durability="transient_local",
+                      deadline={"sec": 1, "nsec": 500}, lifespan={"sec": 2, "nsec": 0},
+                      liveliness="manual_by_topic", liveliness_lease_duration={"sec": 3, "nsec": 0})
+    mixed = [OfferedQoS(history="keep_last", depth=10, reliability="best_effort"),
+             OfferedQoS(history="keep_last", depth=10, reliability="reliable")]
+    bag = tmp_path / "qos"
+    with BagWriter(str(bag)) as w:
+        w.add_topic("/kept", "std_msgs/msg/String", [kept])
+        w.add_topic("/mixed", "std_msgs/msg/String", mixed)
+        w.add_topic("/none", "std_msgs/msg/String", [])
+        for i, topic in enumerate(("/kept", "/mixed", "/none")):
+            w.write(topic, b"\x00\x01\x00\x00\x02\x00\x00\x00x\x00\x00\x00", 10**18 + i)
+    assert playback_qos(mixed).reliability == ReliabilityPolicy.RELIABLE
+    ros.start("bag_player", {"bag": str(bag), "start_paused": True})
+    offered = {}
+
+    def seen():
+        for topic in ("/kept", "/mixed", "/none"):
+            infos = ros.node.get_publishers_info_by_topic(topic)
+            if infos:
+                offered[topic] = infos[0].qos_profile
+        return len(offered) == 3
+    ros.spin_until(seen, 60.0, "the player's three publishers")
+    q = offered["/kept"]
+    assert q.reliability == ReliabilityPolicy.BEST_EFFORT and q.durability == DurabilityPolicy.TRANSIENT_LOCAL
+    assert q.deadline == Duration(seconds=1, nanoseconds=500) and q.lifespan == Duration(seconds=2)
+    assert q.liveliness == LivelinessPolicy.MANUAL_BY_TOPIC
+    assert q.liveliness_lease_duration == Duration(seconds=3)
+    for topic in ("/mixed", "/none"):           # rosbag2's default: reliable, volatile
+        assert offered[topic].reliability == ReliabilityPolicy.RELIABLE, topic
+        assert offered[topic].durability == DurabilityPolicy.VOLATILE, topic
