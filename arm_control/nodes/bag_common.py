@@ -7,9 +7,13 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProf
 from arm_control.bag.definitions import UnknownTypeError, interface_kind, split_type_name
 from arm_control.bag.qos import OfferedQoS
 
-# Subscriber/publisher history of the recorder and player: deep enough to absorb a burst (the
-# recorder's callbacks can fall seconds behind the DDS thread without losing a message).
+# Publisher history of the player: deep enough for a burst to reliable subscribers.
 BAG_DEPTH = 10000
+# Subscriber history of the recorder: DDS acknowledges a sample once it is in this history, so
+# its depth is how far the recorder's callbacks may fall behind before a sample is dropped: 5 s
+# at 20,000 msg/s, where a recorder starved of CPU on a busy machine fell 0.5 s behind (10,000).
+# Fast DDS allocates it as it fills (7 topics of depth 100,000: +1 MB resident when empty).
+RECORDER_DEPTH = 100_000
 
 
 def message_class(type_name):
@@ -74,7 +78,7 @@ def playback_qos(offered, depth=BAG_DEPTH):
         liveliness_lease_duration=_duration(first.liveliness_lease_duration))
 
 
-def compatible_qos(offered, depth=BAG_DEPTH):
+def compatible_qos(offered, depth=RECORDER_DEPTH):
     """A QoS that matches every offer (rosbag2's adapt_request_to_offers): reliable only if all
     offers are reliable, transient local only if all are; deadlines and lifespans left default."""
     reliable = bool(offered) and all(q.reliability == "reliable" for q in offered)

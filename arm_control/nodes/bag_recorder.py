@@ -20,10 +20,12 @@ import sys
 
 def _stopped_while_importing(signum, frame):
     # Ctrl-C / SIGTERM while Python imports rclpy (the first ~0.5 s): one line, no traceback,
-    # nothing created yet. main() hands the signals back before the node starts.
+    # nothing created yet, so the process ends at once (an exception raised here could land in
+    # a C extension's initialisation, which turns it into an ImportError with a traceback).
+    # main() hands the signals back before the node starts.
     print(f"[bag_recorder] stopped by {signal.Signals(signum).name} during start-up: nothing was "
           "recorded, no bag written", flush=True)
-    raise SystemExit(128 + signum)
+    os._exit(128 + signum)
 
 
 if os.path.basename(sys.argv[0] if sys.argv else "") == "bag_recorder":    # the executable only
@@ -227,17 +229,21 @@ class BagRecorder(Node):
             try:
                 write(topic, data, info["received_timestamp"], info["source_timestamp"])
                 if self.drain:
-                    handle, msg_type = holder[0].handle, holder[0].msg_type
-                    while True:
-                        with handle:
-                            taken = handle.take_message(msg_type, True)
-                        if taken is None:
-                            return
-                        data, info = taken
-                        write(topic, data, info["received_timestamp"], info["source_timestamp"])
+                    self._take_queued(topic, holder[0])
             except (BagError, OSError) as e:
                 self.fail(e)
         return on_message
+
+    def _take_queued(self, topic, subscription):
+        """Write every message DDS holds for this subscription that no callback took yet."""
+        handle, msg_type, write = subscription.handle, subscription.msg_type, self.writer.write
+        while True:
+            with handle:
+                taken = handle.take_message(msg_type, True)
+            if taken is None:
+                return
+            data, info = taken
+            write(topic, data, info["received_timestamp"], info["source_timestamp"])
 
     def flush(self):
         try:
@@ -285,7 +291,15 @@ class BagRecorder(Node):
         if self.stopped:
             return      # done already, or failed (then fail() said why)
         self.stopped = True
-        for sub in self.subscriptions_by_topic.values():
+        for topic, sub in self.subscriptions_by_topic.items():
+            # what DDS received (and acknowledged to the publishers) while the callbacks were
+            # behind: recorded too, not dropped with the subscription (it still works after a
+            # SIGINT has shut the context down)
+            try:
+                self._take_queued(topic, sub)
+            except (RuntimeError, BagError, OSError) as e:
+                print(f"[bag_recorder] {topic}: messages still queued at the stop not recorded ({e})",
+                      flush=True)
             self.destroy_subscription(sub)
         self.writer.close()
         # print, not the logger: at SIGINT the context (and /rosout) is already gone
