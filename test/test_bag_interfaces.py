@@ -7,11 +7,13 @@ from bag_helpers import (
     ROSBAG2_DATA,
     plain,
     read_mcap_files_with_rosbags,
+    read_with_rosbags,
     rosbag2_test_bags,
     start_recorder,
     stop,
 )
 from closed_loop_rig import Rig, duration
+from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.service_introspection import ServiceIntrospectionState
 from std_msgs.msg import String
@@ -19,8 +21,10 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from arm_control.bag import BagReader
+from arm_control.bag.cli import main
 from arm_control.bag.decoding import decoder
 from arm_control.bag.definitions import type_hash
+from arm_kinematics.nodes.ros_common import LATCHED
 
 FEEDBACK = "/arm_controller/follow_joint_trajectory/_action/feedback"
 STATUS = "/arm_controller/follow_joint_trajectory/_action/status"
@@ -41,14 +45,11 @@ def _introspected_trigger(ros):
     return calls
 
 
-def test_action_feedback_status_and_service_events_recorded_without_an_error(ros, tmp_path):
-    calls = _introspected_trigger(ros)
+def test_action_feedback_and_status_recorded_while_a_goal_runs_without_an_error(ros, tmp_path):
     rig = Rig(ros)
     recorder = start_recorder(ros, tmp_path / "bag")
-    ros.spin_until(lambda: all(f"recording {t}" in recorder.log() for t in (STATUS, EVENTS)), 60.0,
-                   "the recorder to subscribe the action status and the service events")
-    client = ros.node.create_client(Trigger, "/probe")
-    assert ros.call(client, Trigger.Request()).success
+    ros.spin_until(lambda: f"recording {STATUS}" in recorder.log(), 60.0,
+                   "the recorder to subscribe the action status")
     target = (np.array(rig.states[-1][1]) + 0.05).tolist()
     handle = rig.send(JointTrajectory(joint_names=[f"joint_{i}" for i in range(1, 7)], points=[
         JointTrajectoryPoint(positions=target, time_from_start=duration(0.5))]))
@@ -63,7 +64,6 @@ def test_action_feedback_status_and_service_events_recorded_without_an_error(ros
     c = channels[FEEDBACK]
     assert c.type == FEEDBACK_TYPE and c.schema_text.strip()            # rosbag2 leaves it empty
     assert c.type_description_hash == type_hash(FEEDBACK_TYPE) != ""
-    assert channels[EVENTS].type == "std_srvs/srv/Trigger_Event" and calls
     # every feedback message decodes from the bag's own schema, by this reader and by rosbags
     decode = decoder(FEEDBACK, c.type, c.message_encoding, c.schema_encoding, c.schema_text)
     theirs = read_mcap_files_with_rosbags(tmp_path / "bag")[FEEDBACK]
@@ -73,8 +73,45 @@ def test_action_feedback_status_and_service_events_recorded_without_an_error(ros
         msg = decode(raw)
         assert list(msg.feedback.joint_names) == [f"joint_{i}" for i in range(1, 7)]
         assert plain(msg.feedback.actual.positions) == plain(by_bytes[raw].feedback.actual.positions)
-    events = read_mcap_files_with_rosbags(tmp_path / "bag")[EVENTS]
-    assert [e.response[0].message for _, _, e in events if e.response][:1] == ["call 1"]
+    # rosbags' AnyReader hashes each schema (RIHS01) and checks it against the recorded hash: the
+    # action schema is rosidl's type, to the hash
+    messages, _ = read_with_rosbags(tmp_path / "bag")
+    assert len(messages[FEEDBACK]) == len(feedback) and messages[STATUS]
+
+
+def test_service_events_recorded_exported_and_played(ros, tmp_path):
+    calls = _introspected_trigger(ros)
+    recorder = start_recorder(ros, tmp_path / "bag")
+    ros.spin_until(lambda: f"recording {EVENTS}" in recorder.log(), 60.0, "the recorder to subscribe")
+    client = ros.node.create_client(Trigger, "/probe")
+    for _ in range(3):
+        assert ros.call(client, Trigger.Request()).success
+    events = []
+    ros.node.create_subscription(DiagnosticStatus, "/bag_recorder/status", events.append, LATCHED)
+    ros.spin_until(lambda: events and any(kv.key == EVENTS and int(kv.value) >= 6
+                                          for kv in events[-1].values),
+                   30.0, "6 service events recorded (request received and response sent, 3 calls)")
+    assert stop(recorder) == 0
+    ros.processes.remove(recorder)
+    assert "ERROR" not in recorder.log() and len(calls) == 3
+    bag = tmp_path / "bag"
+    with BagReader(str(bag)) as r:
+        assert r.channels[EVENTS].type == "std_srvs/srv/Trigger_Event"
+        assert r.channels[EVENTS].schema_text.decode().startswith("=" * 80 + "\nSRV: std_srvs/srv/Trigger\n")
+    recorded = read_mcap_files_with_rosbags(bag)[EVENTS]        # rosbags, from the .srv schema
+    assert [e.response[0].message for _, _, e in recorded if e.response] == ["call 1", "call 2", "call 3"]
+    # exported by the CLI (exit 0), integer nanoseconds, a blank cell where an event has no response
+    out = tmp_path / "events.csv"
+    assert main(["export", str(bag), "--topic", EVENTS, "--fields", "info.event_type,response[0].message",
+                 "--output", str(out)]) == 0
+    rows = [line.split(",") for line in out.read_text().splitlines()[1:]]
+    assert [int(r[0]) for r in rows] == [stamp for stamp, _, _ in recorded]
+    assert [r[2] for r in rows if r[2]] == ["call 1", "call 2", "call 3"]
+    # and played back: a raw subscriber gets the recorded bytes
+    got, player = _play_and_take(ros, bag, [EVENTS], msg_type=Trigger.Event)
+    ros.spin_until(lambda: len(got[EVENTS]) >= len(recorded), 60.0, "the played service events")
+    assert all(same_cdr(a, raw) for a, (_, raw, _) in zip(got[EVENTS], recorded, strict=True))
+    assert player.popen.wait(timeout=60) == 0, player.log()
 
 
 def same_cdr(sent, recorded):

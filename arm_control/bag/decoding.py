@@ -22,9 +22,9 @@ SERVICE_EVENT_INFO = ("uint8 event_type\nbuiltin_interfaces/Time stamp\nchar[16]
 TIME = "int32 sec\nuint32 nanosec\n"
 SRV_LINE = re.compile(r"^=+\nSRV: \S+\n")
 # rosidl's generated names (Type_Request, Type_FeedbackMessage) break mcap_ros2's name rule
-# (^[A-Z][A-Za-z0-9]*$): they are decoded under the same name without the underscores.
+# (^[A-Z][A-Za-z0-9]*$) and its two-part names: decoded as pkg/NameWithoutUnderscores.
 GENERATED_NAME = re.compile(
-    r"\b([a-zA-Z0-9_]+/(?:(?:msg|srv|action)/)?)([A-Z][A-Za-z0-9]*(?:_[A-Za-z0-9]+)+)\b")
+    r"\b([a-zA-Z0-9_]+/)(?:(?:msg|srv|action)/)?([A-Z][A-Za-z0-9]*(?:_[A-Za-z0-9]+)+)\b")
 
 
 # ROS 2's `char` and `byte` are unsigned octets (uint8); mcap_ros2 would read them signed.

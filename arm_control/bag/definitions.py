@@ -30,7 +30,9 @@ PRIMITIVE_TYPES = frozenset(("bool", "byte", "char", "float32", "float64", "int8
 # pkg/action/Type_FeedbackMessage (the middle part says where its definition lives).
 INTERFACE_TYPENAME = re.compile(r"^([a-zA-Z0-9_]+)/(?:(msg|srv|action)/)?([a-zA-Z0-9_]+)$")
 SERVICE_PARTS = ("_Request", "_Response", "_Event")
-# The types rosidl generates for an action `Name`, as .msg text ({a}: the action's own prefix).
+# The types rosidl generates for an action `Name`, as .msg text ({a}: 'pkg/action/Name'). The
+# generated types keep their full names (pkg/action/Name_Feedback, pkg/srv/Name_Request) in
+# field types and MSG lines: a reader that hashes the schema (rosbags) then gets rosidl's RIHS01.
 ACTION_PARTS = {
     "_FeedbackMessage": "unique_identifier_msgs/UUID goal_id\n{a}_Feedback feedback\n",
     "_SendGoal_Request": "unique_identifier_msgs/UUID goal_id\n{a}_Goal goal\n",
@@ -114,15 +116,17 @@ def _generated_text(package, name):
         if sections is not None:
             return sections[SERVICE_PARTS.index(suffix)]
     if base and suffix == "_Event":
-        action, kind = _split_suffix(base, ("_SendGoal", "_GetResult"))
-        if _find(package, "srv", base + ".srv") or (action and _find(package, "action", action + ".action")):
-            return EVENT_TEXT.format(s=f"{package}/{base}")
+        action, _ = _split_suffix(base, ("_SendGoal", "_GetResult"))
+        if _find(package, "srv", base + ".srv"):
+            return EVENT_TEXT.format(s=f"{package}/srv/{base}")
+        if action and _find(package, "action", action + ".action"):
+            return EVENT_TEXT.format(s=f"{package}/action/{base}")
     action, part = _split_suffix(name, tuple(ACTION_PARTS) + ("_Goal", "_Result", "_Feedback"))
     if action:
         sections = _sections(package, "action", action, ".action", 3)
         if sections is not None:
             if part in ACTION_PARTS:
-                return ACTION_PARTS[part].format(a=f"{package}/{action}")
+                return ACTION_PARTS[part].format(a=f"{package}/action/{action}")
             return sections[("_Goal", "_Result", "_Feedback").index(part)]
     return None
 
