@@ -4,8 +4,9 @@ Real processes on an isolated localhost domain (test/ros_harness.py); traffic fr
 test/bag_traffic.py (numbered messages, counts reported); bags read back with rosbags to count.
 Reference in the same run: the pure BagWriter in this process (the ceiling of the recording
 path: the mcap library's Python writer) and the pure scheduling loop without publishing (the
-ceiling of the player's timing). Figures are marked against the targets of issue 10:
->= 20,000 small messages/s with zero loss; player p99 timing error <= 1 ms.
+ceiling of the player's timing). Figures are marked against the targets of issues 10 and 21:
+>= 20,000 small messages/s from one publisher with zero loss, without realtime priority (the
+first two ramps); player p99 timing error <= 1 ms.
 
 Durations: ARM_BENCH_BAG_SECONDS (default 60: the 1 kHz + six topics run),
 ARM_BENCH_FLOOD_SECONDS (default 5 per rate step), ARM_BENCH_PLAY_SECONDS (default 10).
