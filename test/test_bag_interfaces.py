@@ -56,6 +56,7 @@ def test_action_feedback_and_status_recorded_while_a_goal_runs_without_an_error(
     assert rig.result(handle).error_code == 0
     ros.spin_until(lambda: "recording " + FEEDBACK in recorder.log(), 30.0, "the feedback topic recorded")
     assert stop(recorder) == 0
+    ros.processes.remove(recorder)
     log = recorder.log()
     assert "ERROR" not in log and "not recording" not in log, log
     with BagReader(str(tmp_path / "bag")) as r:
@@ -77,6 +78,21 @@ def test_action_feedback_and_status_recorded_while_a_goal_runs_without_an_error(
     # action schema is rosidl's type, to the hash
     messages, _ = read_with_rosbags(tmp_path / "bag")
     assert len(messages[FEEDBACK]) == len(feedback) and messages[STATUS]
+    # exported by the CLI, one column per joint
+    out = tmp_path / "feedback.csv"
+    assert main(["export", str(tmp_path / "bag"), "--topic", FEEDBACK, "--fields",
+                 "feedback.actual.positions", "--output", str(out)]) == 0
+    rows = out.read_text().splitlines()
+    assert rows[0] == "log_time_ns," + ",".join(f"feedback.actual.positions[{i}]" for i in range(6))
+    assert len(rows) == len(feedback) + 1
+    # and played back to a raw subscriber of the feedback type: the recorded bytes
+    from control_msgs.action import FollowJointTrajectory
+    got, player = _play_and_take(ros, tmp_path / "bag", [FEEDBACK],
+                                 msg_type=FollowJointTrajectory.Impl.FeedbackMessage,
+                                 params={"topics": [FEEDBACK]})
+    ros.spin_until(lambda: len(got[FEEDBACK]) >= len(feedback), 60.0, "the played feedback")
+    assert all(same_cdr(a, b) for a, b in zip(got[FEEDBACK], feedback, strict=True))
+    assert player.popen.wait(timeout=60) == 0, player.log()
 
 
 def test_service_events_recorded_exported_and_played(ros, tmp_path):

@@ -84,6 +84,18 @@ def test_recorder_stop_service_ends_the_bringup_cleanly_with_exit_0(ros, robot_p
     assert read_with_rosbags(tmp_path / "run")[0]["/joint_states"]
 
 
+def test_a_recorder_that_fails_makes_bringup_exit_non_zero_naming_it(ros, robot_path, tmp_path):
+    existing = tmp_path / "run"
+    existing.mkdir()                        # the recorder refuses an existing output: exit 2
+    proc = start_bringup(ros, robot_path, "--record", str(existing))
+    code = proc.popen.wait(timeout=60)
+    ros.processes.remove(proc)
+    log = proc.log()
+    assert code == 2, log
+    assert "bag_recorder exited with code 2; stopping the others" in log and "already exists" in log
+    assert list(existing.iterdir()) == []   # nothing written into it
+
+
 def test_bringup_rejects_an_unknown_node(ros, robot_path):
     proc = ros.start("arm_bringup", args=["--nodes", "no_such_node"])
     assert proc.popen.wait(timeout=20) == 2
