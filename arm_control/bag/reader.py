@@ -10,7 +10,7 @@ import os
 from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
 
-from arm_control.bag.metadata import METADATA_FILE, BagError, read_metadata_file
+from arm_control.bag.metadata import METADATA_FILE, METADATA_RECORD, BagError, read_metadata_file
 from arm_control.bag.qos import profiles_from_yaml
 
 MAGIC = b"\x89MCAP0\r\n"
@@ -64,6 +64,11 @@ def split_index(path):
     stem = os.path.basename(path)[:-len(".mcap")]
     tail = stem.rsplit("_", 1)[-1]
     return (int(tail) if tail.isdigit() else 0, stem)
+
+
+def _keyed(file_index, messages):
+    for k, (_, channel, m) in enumerate(messages):
+        yield m.log_time, file_index, k, channel.topic, m.data, m.publish_time
 
 
 class BagReader:
@@ -120,19 +125,31 @@ class BagReader:
     def message_count(self):
         return sum(s.statistics.message_count for s in self.summaries)
 
+    def rosbag2_record(self):
+        """The serialized_metadata of the first file's ``rosbag2`` metadata record ('' if none)."""
+        handle = self._handles[0]
+        handle.seek(0)
+        try:
+            for record in SeekingReader(handle).iter_metadata():
+                if record.name == METADATA_RECORD:
+                    return record.metadata.get("serialized_metadata", "")
+        except (McapError, ValueError, EOFError, KeyError):
+            return ""
+        return ""
+
     def size_bytes(self):
         return sum(os.path.getsize(f) for f in self.files)
 
     def messages(self, topics=None, start_ns=None):
         """(topic, data, log_time_ns, publish_time_ns) in log-time order over every file."""
         streams = []
-        for handle in self._handles:
+        # equal log times: the earlier file first, then the file's own order (as rosbag2 reads)
+        for i, handle in enumerate(self._handles):
             handle.seek(0)
             reader = SeekingReader(handle)
-            streams.append(((m.log_time, k, ch.topic, m.data, m.publish_time)
-                            for k, (_, ch, m) in enumerate(reader.iter_messages(
-                                topics=topics, start_time=start_ns, log_time_order=True))))
-        for log_time, _, topic, data, publish_time in heapq.merge(*streams):
+            streams.append(_keyed(i, reader.iter_messages(topics=topics, start_time=start_ns,
+                                                          log_time_order=True)))
+        for log_time, _, _, topic, data, publish_time in heapq.merge(*streams):
             yield topic, data, log_time, publish_time
 
     def close(self):

@@ -12,6 +12,26 @@ lost to the recorder (a volatile reader is not sent the past), so a client can w
 it starts what is to be recorded. The bag format is
 arm_control.bag (pure); this node only subscribes and hands bytes over.
 """
+# ruff: noqa: E402 - the stop handlers below come before the imports they guard
+import os
+import signal
+import sys
+
+
+def _stopped_while_importing(signum, frame):
+    # Ctrl-C / SIGTERM while Python imports rclpy (the first ~0.5 s): one line, no traceback,
+    # nothing created yet, so the process ends at once (an exception raised here could land in
+    # a C extension's initialisation, which turns it into an ImportError with a traceback).
+    # main() hands the signals back before the node starts.
+    print(f"[bag_recorder] stopped by {signal.Signals(signum).name} during start-up: nothing was "
+          "recorded, no bag written", flush=True)
+    os._exit(128 + signum)
+
+
+if os.path.basename(sys.argv[0] if sys.argv else "") == "bag_recorder":    # the executable only
+    for _signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(_signum, _stopped_while_importing)
+
 import re
 import time
 
@@ -22,60 +42,48 @@ from std_srvs.srv import Trigger
 
 from arm_control.bag.definitions import UnknownTypeError
 from arm_control.bag.metadata import BagError
-from arm_control.bag.writer import COMPRESSION, BagWriter
+from arm_control.bag.writer import BagWriter, remove_empty_bag
 from arm_control.bag.writer_process import BagWriterProcess, set_realtime_priority
 from arm_control.nodes.bag_common import compatible_qos, message_class, offered_qos
-from arm_kinematics.nodes.ros_common import LATCHED, Parameter, declare_parameters, run_node
+from arm_control.nodes.bag_recorder_parameters import PARAMETERS
+from arm_kinematics.nodes.ros_common import LATCHED, declare_parameters, run_node
 
-# Never recorded: they describe the graph, not the robot (as rosbag2 excludes /rosout... by
-# default only with --exclude; here they would double every run's size for nothing).
-DEFAULT_EXCLUDE = r"^/(rosout|parameter_events)$"
 STATUS_PERIOD = 0.25        # s
 
 
-PARAMETERS = (
-    Parameter("output", "",
-              "Bag directory to create (must not exist); empty = bag_<UTC date-time> in the "
-              "working directory",
-              read_only=True),
-    Parameter("topics", [""],
-              "Topics to record; [''] = every topic, also those appearing later",
-              read_only=True),
-    Parameter("exclude", DEFAULT_EXCLUDE,
-              "Regular expression of topics not to record ('' = none)",
-              read_only=True),
-    Parameter("compression", "none",
-              "Chunk compression of the MCAP file",
-              choices=tuple(COMPRESSION), read_only=True),
-    Parameter("max_bag_size", 0,
-              "Start a new file after this size; 0 = never",
-              "bytes", 0, 2**62, read_only=True),
-    Parameter("max_bag_duration", 0.0,
-              "Start a new file after this much recorded time; 0 = never",
-              "s", 0.0, 1e9, read_only=True),
-    Parameter("discovery_period", 0.5,
-              "How often new topics are looked for",
-              "s", 0.01, 60.0, read_only=True),
-    Parameter("progress_period", 1.0, "Progress line period; 0 = none", "s", 0.0, 3600.0, read_only=True),
-    Parameter("drain", True,
-              "Take every queued message of a topic per wake-up (fewer executor round trips at "
-              "high rates)",
-              read_only=True),
-    Parameter("writer_process", True,
-              "Write the bag in a child process (the MCAP writer then runs on another core)",
-              read_only=True),
-    Parameter("realtime_priority", 0,
-              "SCHED_FIFO priority of the recorder and its writer process (needs CAP_SYS_NICE);"
-              " 0 = normal scheduling",
-              "", 0, 99, read_only=True),
-)
+def _stop_signal(error):
+    """The signal a start-up exception stands for (Ctrl-C's KeyboardInterrupt, run_node's
+    StartupInterrupted(signum)), or None for any other error."""
+    if isinstance(error, KeyboardInterrupt):
+        return signal.SIGINT
+    if type(error).__name__ == "StartupInterrupted":
+        return signal.Signals(error.args[0] if error.args else signal.SIGINT)
+    return None
 
 
 class BagRecorder(Node):
     exit_code = 0       # 1 once recording failed after start-up
 
     def __init__(self):
-        super().__init__("bag_recorder")
+        self.writer = None
+        try:
+            super().__init__("bag_recorder")
+            self._construct()
+        except BaseException as e:
+            if self.writer is not None:
+                self._abort_start()
+            stop = _stop_signal(e)
+            if stop is None and not rclpy.ok():
+                # rclpy's SIGTERM handler shut the context down and construction failed on it
+                stop = signal.SIGTERM
+            if stop is None:
+                raise
+            # one line and 128 + the signal: a caller (bringup) must not take this for a run
+            print(f"[bag_recorder] stopped by {stop.name} during start-up: nothing was recorded, "
+                  "no bag written", flush=True)
+            raise SystemExit(128 + stop) from None
+
+    def _construct(self):
         p = declare_parameters(self, PARAMETERS)
         output = p.output
         topics = p.topics
@@ -99,6 +107,18 @@ class BagRecorder(Node):
             self.writer = BagWriterProcess(output, realtime_priority=priority, **options)   # BagError: exit 2
         else:
             self.writer = BagWriter(output, **options)
+        self._start(priority, progress_period)
+
+    def _abort_start(self):
+        """A stop (or a failure) before the node ran: no bag is left behind. The writer finishes
+        what it created and, nothing being recorded yet, the empty directory is removed."""
+        self.stopped = True
+        try:
+            self.writer.close()
+        finally:
+            remove_empty_bag(self.writer.directory)
+
+    def _start(self, priority, progress_period):
         refused = set_realtime_priority(priority, all_threads=True)   # DDS threads included
         if refused:
             self.get_logger().warn(f"realtime_priority {priority} refused ({refused}); normal scheduling")
@@ -169,17 +189,21 @@ class BagRecorder(Node):
             try:
                 write(topic, data, info["received_timestamp"], info["source_timestamp"])
                 if self.drain:
-                    handle, msg_type = holder[0].handle, holder[0].msg_type
-                    while True:
-                        with handle:
-                            taken = handle.take_message(msg_type, True)
-                        if taken is None:
-                            return
-                        data, info = taken
-                        write(topic, data, info["received_timestamp"], info["source_timestamp"])
+                    self._take_queued(topic, holder[0])
             except (BagError, OSError) as e:
                 self.fail(e)
         return on_message
+
+    def _take_queued(self, topic, subscription):
+        """Write every message DDS holds for this subscription that no callback took yet."""
+        handle, msg_type, write = subscription.handle, subscription.msg_type, self.writer.write
+        while True:
+            with handle:
+                taken = handle.take_message(msg_type, True)
+            if taken is None:
+                return
+            data, info = taken
+            write(topic, data, info["received_timestamp"], info["source_timestamp"])
 
     def flush(self):
         try:
@@ -227,7 +251,15 @@ class BagRecorder(Node):
         if self.stopped:
             return      # done already, or failed (then fail() said why)
         self.stopped = True
-        for sub in self.subscriptions_by_topic.values():
+        for topic, sub in self.subscriptions_by_topic.items():
+            # what DDS received (and acknowledged to the publishers) while the callbacks were
+            # behind: recorded too, not dropped with the subscription (it still works after a
+            # SIGINT has shut the context down)
+            try:
+                self._take_queued(topic, sub)
+            except (RuntimeError, BagError, OSError) as e:
+                print(f"[bag_recorder] {topic}: messages still queued at the stop not recorded ({e})",
+                      flush=True)
             self.destroy_subscription(sub)
         self.writer.close()
         # print, not the logger: at SIGINT the context (and /rosout) is already gone
@@ -248,6 +280,8 @@ class BagRecorder(Node):
 
 
 def main(args=None):
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     try:
         run_node(BagRecorder, args, PARAMETERS)
     except BagError as e:               # output exists or cannot be created
