@@ -11,9 +11,16 @@ the loader's message (file, key, what to change) instead of five failing nodes.
     arm_bringup                              # every node installed, on the PUMA 560
     arm_bringup --nodes sim_driver,fk_publisher --robot config/robots/panda.yaml
     arm_bringup --duration 10 -- -p publish_rate:=250.0
+    arm_bringup --namespace left --frame-prefix left/    # one of two arms: /left/joint_states, left/link_1
+
+With ``--namespace NS`` every node runs in /NS (``-r __ns:=/NS``), so all of the suite's names
+move there; ``/clock`` is remapped to ``/NS/clock`` (a lockstep driver's clock is its suite's
+alone); /tf and /tf_static stay global, kept apart by ``--frame-prefix`` (fk_publisher's and
+robot_markers' ``frame_prefix``).
 """
 import argparse
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -28,6 +35,9 @@ START_ORDER = ("sim_driver", "fk_publisher", "robot_markers", "ik_server", "dyna
 # runs when asked (--record DIR); arm-suite and arm-bag are command-line tools, not nodes.
 NOT_BY_DEFAULT = ("arm_bringup", "bag_player", "bag_recorder", "arm-suite", "arm-bag")
 STOP_GRACE = 10.0   # s between SIGINT and SIGKILL
+FRAME_PREFIXED = ("fk_publisher", "robot_markers")     # the nodes that publish frame ids to /tf
+# A ROS namespace (rcl's rule): tokens of letters, digits and underscores, not starting with a digit.
+NAMESPACE = re.compile(r"^(/[A-Za-z_][A-Za-z0-9_]*)+$")
 
 
 def installed_nodes():
@@ -199,6 +209,10 @@ def parse_args(argv):
     parser.add_argument("--duration", type=float, help="stop after this many seconds")
     parser.add_argument("--record", metavar="DIR", help="also start bag_recorder, recording every "
                         "topic into the new bag directory DIR")
+    parser.add_argument("--namespace", help="run every node in this namespace (e.g. left: "
+                        "/left/joint_states, /left/compute_ik, ...); /clock is remapped into it")
+    parser.add_argument("--frame-prefix", default="", help="prefix of every frame id on /tf (e.g. left/), "
+                        "as robot_state_publisher's frame_prefix")
     parser.add_argument("ros_args", nargs="*", help="further --ros-args for every node (after --)")
     args, unknown = parser.parse_known_args(argv)
     if "--ros-args" in unknown:   # `arm_bringup --ros-args ...` as a ros2 run user would type
@@ -207,13 +221,26 @@ def parse_args(argv):
         unknown = unknown[:i]
     if unknown:
         parser.error(f"unrecognised arguments: {' '.join(unknown)}")
+    if args.namespace is not None:
+        namespace = "/" + args.namespace.strip("/")
+        if namespace != "/" and not NAMESPACE.match(namespace):
+            parser.error(f"--namespace: {args.namespace!r} is not a ROS namespace (letters, digits and "
+                         "underscores between slashes, no token starting with a digit)")
+        args.namespace = namespace
     return args
+
+
+def namespace_arguments(namespace):
+    """--ros-args that move a node into `namespace`, its /clock with it."""
+    if namespace in (None, "/"):
+        return []
+    return ["-r", f"__ns:={namespace}", "-r", f"/clock:={namespace}/clock"]
 
 
 def main(argv=None):
     args = parse_args(sys.argv[1:] if argv is None else argv)
     nodes = args.nodes.split(",") if args.nodes else installed_nodes()
-    ros_args = list(args.ros_args)
+    ros_args = namespace_arguments(args.namespace) + list(args.ros_args)
     if args.robot:
         ros_args = ["-p", f"robot:={os.path.abspath(args.robot)}"] + ros_args
     if args.params_file:
@@ -221,6 +248,9 @@ def main(argv=None):
     if not validate_robot(ros_args, log=lambda text: print(text, file=sys.stderr)):
         return 2
     node_args = {}
+    if args.frame_prefix:
+        for name in FRAME_PREFIXED:
+            node_args[name] = ["-p", f"frame_prefix:={args.frame_prefix}"]
     if args.record:
         nodes = [n for n in nodes if n != "bag_recorder"] + ["bag_recorder"]
         node_args["bag_recorder"] = ["-p", f"output:={os.path.abspath(args.record)}"]

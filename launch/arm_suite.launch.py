@@ -8,7 +8,10 @@ parameters as `arm_bringup` (launch_ros is not on PyPI, so on wheel-only machine
 The arguments match arm_bringup's: `robot` (--robot), `params_file` (--params-file: one ROS
 parameter YAML for every node, sections by node name; `./arm demo` writes the one it used to
 <output>/params.yaml), `record` (--record DIR: also start bag_recorder into DIR), and
-`command_interface` (`-- -p command_interface:=...`: sim_driver and arm_controller must agree).
+`command_interface` (`-- -p command_interface:=...`), `namespace` (--namespace: every node in it,
+/clock remapped into it) and `frame_prefix` (--frame-prefix: fk_publisher's and robot_markers').
+
+    ros2 launch arm_suite arm_suite.launch.py namespace:=left frame_prefix:=left/
 """
 import os
 
@@ -26,6 +29,7 @@ NODES = ("sim_driver", "fk_publisher", "robot_markers", "ik_server", "dynamics_s
 RECORDER = "bag_recorder"            # started only with record:=DIR, last, as arm_bringup --record
 # Driver and controller must agree on the command interface (position, velocity, effort).
 SHARES_INTERFACE = ("sim_driver", "arm_controller")
+FRAME_PREFIXED = ("fk_publisher", "robot_markers")      # arm_control.bringup.FRAME_PREFIXED
 
 
 def nodes(context):
@@ -33,6 +37,10 @@ def nodes(context):
     params_file = LaunchConfiguration("params_file").perform(context)
     record = LaunchConfiguration("record").perform(context)
     interface = LaunchConfiguration("command_interface").perform(context)
+    namespace = LaunchConfiguration("namespace").perform(context).strip("/")
+    frame_prefix = LaunchConfiguration("frame_prefix").perform(context)
+    # rclpy's time source reads the absolute /clock: a namespaced suite reads its own driver's.
+    remappings = [("/clock", f"/{namespace}/clock")] if namespace else []
     executables = NODES + ((RECORDER,) if record else ())
     out = []
     for exe in executables:
@@ -41,9 +49,12 @@ def nodes(context):
         parameters.append({"robot": os.path.abspath(robot)})
         if exe in SHARES_INTERFACE and interface:
             parameters.append({"command_interface": interface})
+        if exe in FRAME_PREFIXED and frame_prefix:
+            parameters.append({"frame_prefix": frame_prefix})
         if exe == RECORDER:
             parameters.append({"output": os.path.abspath(record)})
-        out.append(Node(package="arm_suite", executable=exe, output="screen", parameters=parameters))
+        out.append(Node(package="arm_suite", executable=exe, output="screen", parameters=parameters,
+                        namespace=namespace, remappings=remappings))
     return out
 
 
@@ -59,5 +70,9 @@ def generate_launch_description():
         DeclareLaunchArgument("command_interface", default_value="",
                               description="sim_driver and arm_controller: position, velocity or effort "
                               "(empty = the params file's or the nodes' default, position)"),
+        DeclareLaunchArgument("namespace", default_value="",
+                              description="Namespace of every node (arm_bringup --namespace); '' = none"),
+        DeclareLaunchArgument("frame_prefix", default_value="",
+                              description="Prefix of the frame ids on /tf (arm_bringup --frame-prefix)"),
         OpaqueFunction(function=nodes),
     ])
