@@ -103,6 +103,18 @@ class ControlLoop:
         """New gains for `mode` (validated outside: Controller.set_gains only re-sizes them)."""
         self.inbox.gains = (mode, gains)
 
+    def abort(self, code, message):
+        """End the running goal now (e.g. no state from the driver for the watchdog's timeout), and
+        hold where the arm is measured at the next cycle. Called from the loop's own thread (the
+        node's executor is single-threaded): there may be no next cycle to hand this over to."""
+        if self.trajectory is not None:
+            self._finish_goal(code, message)
+        self.reference, self.cartesian = None, None
+
+    def resynchronise(self):
+        """Take the next state's stamp as it comes (the driver restarted, its clock went back)."""
+        self.last_time = None
+
     def take_outcomes(self):
         """Results of goals that ended since the last call (token, code, message)."""
         outcomes, self.inbox.outcomes = self.inbox.outcomes, []
@@ -161,10 +173,11 @@ class ControlLoop:
             return r.q, r.qd, r.qdd
         return state.q, np.zeros(self.model.n), np.zeros(self.model.n)
 
-    def cycle(self, t, q, qd, wrench_T=None, driver_braked=False):
-        """One control cycle at time t (s, the state's stamp) → CycleResult. driver_braked: the
-        driver applies no effort (emergency stop, command timeout): the goal ends, and the
-        reference follows the measured state so nothing jumps or winds up when it lets go."""
+    def cycle(self, t, q, qd, wrench_T=None, driver_braked=""):
+        """One control cycle at time t (s, the state's stamp) → CycleResult. driver_braked (True or
+        the cause the driver gives): the driver applies no effort (emergency stop, overspeed trip,
+        command timeout): the goal ends, and the reference follows the measured state so nothing
+        jumps or winds up when it lets go."""
         state = MeasuredState(q, qd, wrench_T)
         if not (np.isfinite(q).all() and np.isfinite(qd).all()):
             return CycleResult(None, "the measured state is not finite: holding (no command sent)")
@@ -178,8 +191,10 @@ class ControlLoop:
         self._take_inbox(t, state)
         if driver_braked:
             if self.trajectory is not None:
+                cause = (driver_braked if isinstance(driver_braked, str)
+                         else "emergency stop, overspeed trip or command timeout")
                 self._finish_goal(PATH_TOLERANCE_VIOLATED, "the path cannot be followed: the driver is "
-                                  "braked (emergency stop or command timeout)")
+                                  f"braked ({cause})")
             self._hold_here(state, tau_applied=False)
         reference = self.sample_reference(t, state)
         out = self.controller.compute(state, reference, dt or 1e-3)

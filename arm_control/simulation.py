@@ -19,8 +19,9 @@ forms they do not, but the wrench of the penetration is still measured.
 Brakes (effort interface): a braked joint gets no motor torque and a brake friction equal to its
 effort limit, applied like Coulomb friction: it stops as fast as the effort limit allows and then
 sticks while the load stays below the limit. The brakes are engaged at start-up (a real arm's
-are), on the command timeout, and on an emergency stop; a command releases them, except after an
-emergency stop, which only ``release()`` clears. The kinematic forms hold their position instead.
+are) and on the command timeout, and a command releases them; a latched stop (``latch(cause)``:
+the emergency stop, an overspeed trip, as a drive's safe-torque-off) ignores every command until
+``release()`` or ``reset()``. The kinematic forms hold their position instead.
 """
 from dataclasses import dataclass
 
@@ -47,6 +48,9 @@ def check_positions(model, q, what):
     q = np.asarray(q, dtype=float)
     if q.shape != (model.n,):
         raise CommandError(f"{what} needs {model.n} values, got {q.size}")
+    if not np.isfinite(q).all():
+        i = int(np.flatnonzero(~np.isfinite(q))[0])
+        raise CommandError(f"{what}: joint {model.joint_names[i]} = {q[i]} is not finite")
     outside = (q < model.lower) | (q > model.upper)
     if outside.any():
         i = int(np.flatnonzero(outside)[0])
@@ -97,24 +101,32 @@ class JointSimulator:
         n = self.model.n
         self.state = JointState(self.initial_positions.copy(), np.zeros(n), np.zeros(n))
         self.command_values = self.initial_command()
-        self.emergency_stopped = False
+        self.latched = ""          # the cause of a latched stop ("" = none)
         self.contact_wrench_T = np.zeros(6)
+
+    @property
+    def emergency_stopped(self):
+        """A latched stop (emergency stop or overspeed trip): commands are ignored."""
+        return bool(self.latched)
 
     def command(self, values, mask):
         """Apply command `values` to the joints where `mask` is True (others keep theirs).
-        Returns False (command ignored) while the emergency stop is latched."""
-        if self.emergency_stopped:
+        Returns False (command ignored) while a stop is latched."""
+        if self.latched:
             return False
         self.command_values = self.check_command(np.where(mask, values, self.command_values))
         return True
 
-    def emergency_stop(self):
-        """Stop now and ignore every command until release()."""
-        self.emergency_stopped = True
+    def latch(self, cause):
+        """Stop now and ignore every command until release() or reset(); `cause` says why."""
+        self.latched = cause
         self.stop()
 
+    def emergency_stop(self):
+        self.latch("emergency stop")
+
     def release(self):
-        self.emergency_stopped = False
+        self.latched = ""
 
     def end_stops(self, q, qd):
         """Clamp to the position limits; a joint that hits one stops (its velocity is zeroed)."""

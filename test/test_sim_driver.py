@@ -123,6 +123,7 @@ def test_lockstep_effort_driver_is_deterministic_and_owns_the_clock(ros, robot_p
     from rosgraph_msgs.msg import Clock
 
     from arm_control.simulation import DynamicJointSimulator
+    from arm_dynamics import gravity_torques
     from arm_kinematics import RobotModel
 
     path = robot_path("planar_3r")
@@ -136,10 +137,13 @@ def test_lockstep_effort_driver_is_deterministic_and_owns_the_clock(ros, robot_p
     ros.spin_until(lambda: states, 20.0, "the initial joint state")
     ros.wait_for_subscriber(commands)
     assert states[-1].header.stamp.sec == 0 and states[-1].header.stamp.nanosec == 0
-    offline = DynamicJointSimulator(RobotModel.from_yaml(path), np.array(q0))
+    model = RobotModel.from_yaml(path)
+    offline = DynamicJointSimulator(model, np.array(q0))
     names = ["joint_1", "joint_2", "joint_3"]
     for k in range(20):
-        tau = [2.0 * np.sin(0.3 * k), -1.0, 0.5]
+        # Gravity held, plus a small wobble: the arm stays below the driver's overspeed trip.
+        push = np.array([0.4 * np.sin(0.3 * k), -0.2, 0.1])
+        tau = (gravity_torques(model, offline.state.position) + push).tolist()
         commands.publish(JointState(name=names, effort=tau))
         stamp_ns = (k + 1) * 10_000_000
         ros.spin_until(lambda ns=stamp_ns: states[-1].header.stamp.nanosec == ns, 10.0,
@@ -150,5 +154,5 @@ def test_lockstep_effort_driver_is_deterministic_and_owns_the_clock(ros, robot_p
     assert last.header.stamp.sec == 0 and last.header.stamp.nanosec == 200_000_000
     np.testing.assert_array_equal(last.position, offline.state.position)
     np.testing.assert_array_equal(last.velocity, offline.state.velocity)
-    np.testing.assert_allclose(last.effort, [2.0 * np.sin(0.3 * 19), -1.0, 0.5])
+    np.testing.assert_allclose(last.effort, tau)
     ros.spin_until(lambda: clocks and clocks[-1].clock.nanosec == 200_000_000, 10.0, "/clock at 0.2 s")

@@ -31,16 +31,19 @@ from arm_control.control_loop import CartesianLine, ControlLoop
 from arm_control.controllers import CONTROLLERS, JointReference, scaled_model
 from arm_control.nodes.controller_messages import fill_controller_state
 from arm_control.nodes.controller_parameters import GAIN_TABLE, GainParameters
+from arm_control.nodes.driver_link import AUTO, DriverLink, effort_mode_refusal
 from arm_control.nodes.reader_matching import ReadersMatched
-from arm_control.nodes.sim_driver import LATCHED
 from arm_control.nodes.trajectory_action import TrajectoryInterface
-from arm_control.trajectory_execution import Tolerances
+from arm_control.simulation import COMMAND_INTERFACES
+from arm_control.state_stamps import REFUSED, RESYNC, StampWatch
+from arm_control.trajectory_execution import PATH_TOLERANCE_VIOLATED, Tolerances
 from arm_kinematics.nodes.conversions import (
     PoseError,
     transform_from_pose,
     vector_from_wrench,
 )
 from arm_kinematics.nodes.ros_common import (
+    LATCHED,
     RELIABLE,
     RELIABLE_PUBLISHER,
     ROBOT_PARAMETERS,
@@ -57,15 +60,18 @@ FORCE_MODES = ("force", "hybrid")
 NODE_PARAMETERS = (
     Parameter("mode", "computed_torque", "Control mode at start-up (then ~/set_mode)", choices=MODES,
               read_only=True),
-    # The same name and default as sim_driver's, so one `-p command_interface:=...` sets both.
-    Parameter("command_interface", "position", "Field of /joint_commands: the driver's command interface",
-              choices=("effort", "velocity", "position"), read_only=True),
+    # The same name as sim_driver's, so one `-p command_interface:=...` sets both.
+    Parameter("command_interface", AUTO, "Field of /joint_commands: the driver's command interface; auto = "
+              "the one the driver announces on driver_status_topic", choices=(AUTO,) + COMMAND_INTERFACES,
+              read_only=True),
+    Parameter("driver_status_topic", "/sim_driver/status", "The driver's latched status: its command "
+              "interface, time mode and why its brakes are on", read_only=True),
     Parameter("model_mass_scale", 1.0, "Scale of every link mass and inertia in the controller's model "
               "(1 = exact; 1.1 = a 10 % error)", "", 0.1, 10.0, read_only=True),
     Parameter("match_timeout", 2.0, "At start-up, answer no state until the readers on the graph of "
               "/joint_commands and ~/controller_state (and one of /joint_commands at least) have matched, "
               "for this long at most; 0 = answer at once", "s", 0.0, 60.0, read_only=True),
-    # From here on: read into self.tolerance by name.
+    # From here on (not read-only): read into self.tolerance by name.
     Parameter("path_position_tolerance", 0.0, "Default path tolerance per joint; 0 = none", "rad | m",
               0.0, 1e6),
     Parameter("goal_position_tolerance", 0.01, "Default goal tolerance per joint; 0 = none", "rad | m",
@@ -90,17 +96,23 @@ class ArmController(Node):
         self.model = declare_robot(self)
         self.names = list(self.model.joint_names)
         p = declare_parameters(self, NODE_PARAMETERS)
-        mode, self.interface = p.mode, p.command_interface
+        mode = p.mode
+        if p.command_interface != AUTO and effort_mode_refusal(mode, p.command_interface):
+            raise ValueError(f"parameter 'mode': {effort_mode_refusal(mode, p.command_interface)}")
         self.control_model = self.model if p.model_mass_scale == 1.0 else scaled_model(self.model,
                                                                                        p.model_mass_scale)
-        self.tolerance = {row.name: getattr(p, row.name) for row in NODE_PARAMETERS[4:]}
+        self.tolerance = {row.name: getattr(p, row.name) for row in NODE_PARAMETERS if not row.read_only}
         self.gain_parameters = GainParameters(self, self.model, self.on_gains)
         self.add_on_set_parameters_callback(self.gain_parameters.on_set)
         self.loop = ControlLoop(self.model, {mode: self.make_controller(mode)}, mode)
         self.wrench_T = None
         self.sent = False
-        self.last_state_wall = None
+        self.last_state_wall = None     # wall clock of the last usable state
+        self.driver_lost = False        # no usable state for state_timeout: goals are refused
+        resync = self.tolerance["state_timeout"] or 1.0
+        self.stamps = StampWatch(max_jump=1.0, resync_after=resync)
         self.status = ""
+        self.link = DriverLink(self, p.command_interface, p.driver_status_topic, self.on_interface)
 
         self.command_pub = self.create_publisher(JointState, "/joint_commands", RELIABLE_PUBLISHER)
         self.state_pub = self.create_publisher(ControllerState, "~/controller_state", RELIABLE_PUBLISHER)
@@ -120,9 +132,20 @@ class ArmController(Node):
         self.create_timer(0.02, self.answer_waiting_state)
         self.command = JointState(name=self.names)
         self.controller_state = ControllerState(mode=mode, joint_names=self.names,
-                                                output_interface=self.interface)
+                                                output_interface=self.link.interface or "")
         self.report(DiagnosticStatus.OK, f"{mode}: waiting for /joint_states")
-        self.get_logger().info(f"{self.model.name}: mode {mode}, {self.interface} commands")
+        self.get_logger().info(f"{self.model.name}: mode {mode}, {p.command_interface} commands")
+
+    def on_interface(self, interface):
+        """The driver announced its interface (learnt with auto, or checked against ours)."""
+        self.controller_state.output_interface = interface
+        self.stamps.max_jump = max(1.0, 2.0 * self.link.lockstep_period)
+        problem = self.link.problem(self.loop.mode)
+        if problem:
+            self.report(DiagnosticStatus.ERROR, f"refusing goals: {problem}")
+        else:
+            self.get_logger().info(f"the driver reads {self.link.announced} commands, {self.link.time_mode} "
+                                   f"time: sending {interface} commands")
 
     # ---- the loop -----------------------------------------------------------------------
     def answer_waiting_state(self):
@@ -131,49 +154,81 @@ class ArmController(Node):
             self.on_state(msg)
 
     def on_state(self, msg):
-        self.last_state_wall = time.monotonic()
+        wall = time.monotonic()
         if not self.readers.ready():
             self.waiting_state = msg
+            self.last_state_wall = wall
             return self.report(DiagnosticStatus.OK, "waiting for readers to match: "
                                + "; ".join(self.readers.waiting))
-        stamp = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        header = msg.header.stamp
+        stamp = (header.sec, header.nanosec)
         if self.sent and stamp == self.answered_stamp:
             # A lockstep driver repeats a state it got no command for: ours was lost (sent before
             # the driver's reader matched us). The same command again; the driver steps once per
             # stamp, so a late original is not stepped twice.
+            self.last_state_wall = wall
             return self.command_pub.publish(self.command)
-        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-        if list(msg.name) == self.names and len(msg.position) == len(msg.velocity) == len(self.names):
+        problem = self.link.problem(self.loop.mode)
+        if problem:
+            self.last_state_wall = wall
+            return self.report(DiagnosticStatus.ERROR if self.link.interface else DiagnosticStatus.WARN,
+                               f"holding (no command sent): {problem}")
+        t = header.sec + header.nanosec * 1e-9
+        verdict = self.stamps.check(t, wall)
+        if verdict == REFUSED:
+            # Not usable: it does not refresh the watchdog (a stale stream is no driver).
+            return self.report(DiagnosticStatus.WARN, f"holding: {self.stamps.reason} (ignored; "
+                               f"{self.stamps.refused} in a row)")
+        if verdict == RESYNC or self.driver_lost:
+            self.resynchronise(verdict == RESYNC)
+        self.last_state_wall = wall
+        n = len(self.names)
+        if msg.name == self.names and len(msg.position) == len(msg.velocity) == n:
             q, qd = np.array(msg.position), np.array(msg.velocity)
         else:
             return self.report(DiagnosticStatus.WARN, "holding: /joint_states must carry position and "
                                f"velocity of {', '.join(self.names)} in that order")
+        effort = self.link.interface == "effort"
         # The driver reports the effort it applies: all zero after we sent one = its brakes are on.
-        braked = (self.interface == "effort" and self.sent and len(msg.effort) == len(q)
-                  and not any(msg.effort))
+        # A kinematic driver holds still while its status says it is braked.
+        braked = (self.sent and len(msg.effort) == n and not any(msg.effort)) if effort else self.link.braked
         if braked:
-            self.report(DiagnosticStatus.WARN, "the driver applies no effort (braked): holding the "
-                                               "measured state")
+            braked = self.link.brake or True
+            cause = "" if braked is True else f" ({braked})"
+            self.report(DiagnosticStatus.WARN, f"the driver is braked{cause}: holding the measured state")
         result = self.loop.cycle(t, q, qd, self.wrench_T, braked)
         if result.command is None:
             if not result.reason.startswith("stale"):
                 self.report(DiagnosticStatus.WARN, f"holding: {result.reason}")
             return
-        # A kinematic driver holds its last command by itself: while idle the controller stays
-        # silent there, so that another commander (the demo, a CLI move) may drive the arm.
-        if self.interface == "effort" or self.loop.trajectory is not None or self.loop.cartesian is not None:
-            self.send(msg.header.stamp, q, result)
+        # A kinematic driver in real time holds its last command by itself: while idle the
+        # controller stays silent there, so that another commander (the demo, a CLI move) may drive
+        # the arm. A lockstep driver steps only when commanded: every state is answered.
+        loop = self.loop
+        if effort or self.link.lockstep or loop.trajectory is not None or loop.cartesian is not None:
+            self.send(header, q, result)
             self.answered_stamp = stamp
-        self.publish_controller_state(msg.header.stamp, q, qd, result)
+        self.publish_controller_state(header, q, qd, result)
         if self.status != "running" and not braked:
             self.report(DiagnosticStatus.OK, "running")
+
+    def resynchronise(self, clock_went_back):
+        """The driver is back after a silence, or its clock went back (restarted, or a bad stamp
+        was taken): end what was running and start from the stamps now coming in."""
+        why = (f"{self.stamps.reason}: the driver's clock changed (restarted?)" if clock_went_back
+               else "the driver is back after a silence")
+        self.loop.abort(PATH_TOLERANCE_VIOLATED, f"aborted: {why}")
+        self.loop.resynchronise()
+        self.sent, self.answered_stamp, self.driver_lost = False, None, False
+        self.get_logger().warn(f"/joint_states again: {why}; holding the measured state")
 
     def send(self, stamp, q, result):
         c, r = self.command, result.reference
         c.header.stamp = stamp
-        if self.interface == "effort":
+        interface = self.link.interface
+        if interface == "effort":
             c.effort = result.command.tolist()
-        elif self.interface == "position":
+        elif interface == "position":
             c.position = r.q.tolist() if isinstance(r, JointReference) else q.tolist()
         else:
             k = self.tolerance["velocity_feedback"]
@@ -186,11 +241,16 @@ class ArmController(Node):
                                                      result, self.wrench_T))
 
     def watchdog(self):
+        """No usable state for state_timeout: the running goal is aborted here (there may be no
+        next cycle to do it), goals are refused until states come again."""
         timeout = self.tolerance["state_timeout"]
-        if self.last_state_wall is not None and time.monotonic() - self.last_state_wall > timeout:
-            if self.loop.trajectory is not None:
-                self.loop.submit_cancel(self.loop.trajectory[0])
-            self.report(DiagnosticStatus.ERROR, f"no /joint_states for {timeout:g} s: holding")
+        if (self.last_state_wall is not None and not self.driver_lost
+                and time.monotonic() - self.last_state_wall > timeout):
+            self.driver_lost = True
+            self.loop.abort(PATH_TOLERANCE_VIOLATED, f"aborted: no usable /joint_states for {timeout:g} s "
+                            "(the driver stopped, restarted or sends stale stamps)")
+            self.report(DiagnosticStatus.ERROR, f"driver lost: no usable /joint_states for {timeout:g} s; "
+                        "holding, goals refused until it is back")
 
     def report(self, level, message):
         if message == self.status:
@@ -218,8 +278,17 @@ class ArmController(Node):
 
     def trajectory_refusal(self):
         mode = self.loop.mode
-        return "" if mode in TRAJECTORY_MODES else (f"mode {mode} does not follow joint trajectories; "
-                                                    f"~/set_mode one of {', '.join(TRAJECTORY_MODES)}")
+        if mode not in TRAJECTORY_MODES:
+            return (f"mode {mode} does not follow joint trajectories; ~/set_mode one of "
+                    f"{', '.join(TRAJECTORY_MODES)}")
+        return self.driver_refusal()
+
+    def driver_refusal(self):
+        """Why no goal can run with this driver now ('' = goals can run)."""
+        if self.driver_lost:
+            return (f"driver lost: no usable /joint_states for {self.tolerance['state_timeout']:g} s "
+                    "(goals are accepted again once it is back)")
+        return self.link.mismatch() or effort_mode_refusal(self.loop.mode, self.link.interface or "effort")
 
     def stamp_from_seconds(self, t):
         return Time(nanoseconds=int(round(t * 1e9))).to_msg()
@@ -242,6 +311,8 @@ class ArmController(Node):
         if self.loop.mode not in CARTESIAN_MODES:
             return self.get_logger().warn(f"refused ~/cartesian_target: mode {self.loop.mode}; "
                                           f"~/set_mode one of {', '.join(CARTESIAN_MODES)}")
+        if self.driver_refusal():
+            return self.get_logger().warn(f"refused ~/cartesian_target: {self.driver_refusal()}")
         try:
             T_goal = transform_from_pose(msg.pose)
         except PoseError as e:
@@ -272,8 +343,9 @@ class ArmController(Node):
     def mode_refusal(self, request):
         if request.mode not in MODES:
             return f"mode: {request.mode!r} is not one of {', '.join(MODES)}"
-        if self.interface != "effort" and request.mode != "computed_torque":
-            return f"mode: the {self.interface} interface only follows joint references"
+        interface = self.link.interface
+        if interface is not None and effort_mode_refusal(request.mode, interface):
+            return f"mode: {effort_mode_refusal(request.mode, interface)}"
         if len(request.force_selection) not in (0, 6) or any(v > 1 for v in request.force_selection):
             return f"force_selection: 6 values of 0 or 1 (or none), got {list(request.force_selection)}"
         frame = request.constraint_frame

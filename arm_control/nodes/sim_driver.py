@@ -30,9 +30,9 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState as JointStateMsg
 from std_srvs.srv import Trigger
 
+from arm_control.nodes.message_buffers import StateMessages
 from arm_control.nodes.sim_driver_parameters import PARAMETERS, checked_disturbance, declare_driver_parameters
 from arm_control.simulation import CommandError, DynamicJointSimulator, KinematicJointSimulator
-from arm_kinematics.nodes.conversions import wrench_from_vector
 from arm_kinematics.nodes.ros_common import (
     LATCHED,
     RELIABLE,
@@ -64,6 +64,11 @@ class SimDriver(Node):
         self.skipped_steps = 0
         self.overspeed = OVERSPEED * self.model.velocity_limits
         self.joint_names = list(self.model.joint_names)
+        # What a controller needs to agree with this driver, announced (latched) on ~/status.
+        self.announced = [KeyValue(key="command_interface", value=p.command_interface),
+                          KeyValue(key="time_mode", value=self.time_mode),
+                          KeyValue(key="lockstep_period", value=f"{self.lockstep_period:g}"),
+                          KeyValue(key="joints", value=",".join(self.joint_names))]
 
         self.state_pub = self.create_publisher(JointStateMsg, "/joint_states", RELIABLE_PUBLISHER)
         self.wrench_pub = self.create_publisher(WrenchStamped, "/ft_sensor/wrench", RELIABLE_PUBLISHER)
@@ -73,14 +78,13 @@ class SimDriver(Node):
         self.create_service(Trigger, "~/reset", self.on_reset)
         self.create_service(Trigger, "~/emergency_stop", self.on_emergency_stop)
         self.create_service(Trigger, "~/release", self.on_release)
+        self.messages = StateMessages(self.model, p.command_interface == "effort")
         self.last_command_time = None
+        self.commanded = False          # a command was accepted since start-up (or the last reset)
         self.stepped_stamp = None       # lockstep: the stamp of the last command stepped for
         self.status = None
-        if self.sim.braked:
-            self.set_status(DiagnosticStatus.WARN, "braked: start-up, holding the initial position "
-                                                   "until the first command or ~/release")
-        else:
-            self.set_status(DiagnosticStatus.OK, "running")
+        self.brake = ""                 # why the brakes are on ("" = they are not)
+        self.report_initial_hold("start-up")
         if self.time_mode == "realtime":
             self.start = None      # set on the first tick: start-up is not simulated time
             self.steps_done = 0
@@ -95,8 +99,13 @@ class SimDriver(Node):
                else f", /joint_states {self.publish_rate:g} Hz"))
 
     def on_set_parameters(self, parameters):
-        """disturbance_torque / disturbance_wrench may change at run time (effort interface)."""
-        changes = {p.name: p.value for p in parameters if p.name.startswith("disturbance_")}
+        """command_timeout and disturbance_torque / disturbance_wrench (effort interface) apply at
+        run time; every other parameter is read-only (declared so)."""
+        changes = {p.name: p.value for p in parameters}
+        if "command_timeout" in changes:
+            self.command_timeout = float(changes["command_timeout"])
+            self.get_logger().info(f"command_timeout: {self.command_timeout:g} s")
+        changes = {k: v for k, v in changes.items() if k.startswith("disturbance_")}
         if not changes:
             return SetParametersResult(successful=True)
         if self.sim.command_interface != "effort":
@@ -114,10 +123,12 @@ class SimDriver(Node):
         return SetParametersResult(successful=True)
 
     # ---- safety and status ---------------------------------------------------------------
-    def set_status(self, level, message):
-        """Log and publish a change of the driver's state (not repeated while it lasts)."""
+    def set_status(self, level, message, brake=""):
+        """Log and publish a change of the driver's state (not repeated while it lasts); `brake`
+        names why the brakes are on (start-up, reset, command timeout, emergency stop, overspeed)."""
         if self.status is not None and self.status.message == message:
             return
+        self.brake = brake
         self.status = DiagnosticStatus(level=level, name="sim_driver", message=message,
                                        hardware_id=self.model.name)
         # Two call sites: rclpy's logger refuses one call site with changing severities.
@@ -130,14 +141,27 @@ class SimDriver(Node):
     def publish_status(self):
         self.status.values = [KeyValue(key="skipped_steps", value=str(self.skipped_steps)),
                               KeyValue(key="simulated_time", value=f"{self.sim.time:.6f}"),
-                              KeyValue(key="braked", value=str(bool(self.sim.braked)).lower())]
+                              KeyValue(key="braked", value=str(bool(self.sim.braked)).lower()),
+                              KeyValue(key="brake", value=self.brake)] + self.announced
         self.status_pub.publish(self.status)
 
-    def on_emergency_stop(self, request, response):
-        self.sim.emergency_stop()
+    def report_initial_hold(self, why):
+        """Start-up and reset: the brakes (effort) hold the initial pose until a command comes."""
+        if self.sim.braked:
+            self.set_status(DiagnosticStatus.WARN, f"braked: {why}, holding the initial position "
+                                                   "until the first command or ~/release", why)
+        else:
+            self.set_status(DiagnosticStatus.OK, "running" if why == "start-up" else f"running ({why})")
+
+    def latch(self, cause, detail):
+        """A latched stop: braked, commands ignored until ~/release or ~/reset."""
+        self.sim.latch(cause)
         self.last_command_time = None
-        self.set_status(DiagnosticStatus.ERROR, "emergency stop: braked and latched; commands are "
-                                                "ignored until ~/release")
+        self.set_status(DiagnosticStatus.ERROR, f"{cause}: {detail}braked and latched; commands are "
+                                                "ignored until ~/release or ~/reset", cause)
+
+    def on_emergency_stop(self, request, response):
+        self.latch("emergency stop", "")
         response.success, response.message = True, "emergency stop engaged"
         return response
 
@@ -150,17 +174,18 @@ class SimDriver(Node):
     def on_reset(self, request, response):
         self.sim.reset()
         self.last_command_time = None
-        if self.sim.braked:
-            self.set_status(DiagnosticStatus.WARN, "braked: reset, holding the initial position "
-                                                   "until the next command or ~/release")
+        self.commanded = False
+        self.report_initial_hold("reset")
         response.success = True
         response.message = "joints reset to their initial positions"
         return response
 
     # ---- commands and time ---------------------------------------------------------------
     def on_command(self, msg):
-        stamp = (msg.header.stamp.sec, msg.header.stamp.nanosec)
-        if self.time_mode == "lockstep" and stamp != (0, 0) and stamp == self.stepped_stamp:
+        stamp = msg.header.stamp
+        stamp = (stamp.sec, stamp.nanosec)
+        lockstep = self.time_mode == "lockstep"
+        if lockstep and stamp != (0, 0) and stamp == self.stepped_stamp:
             return      # a second answer to a state already stepped (the controller resent it)
         field = self.sim.command_interface
         try:
@@ -173,35 +198,38 @@ class SimDriver(Node):
             self.get_logger().warn(f"rejected /joint_commands: {e}", throttle_duration_sec=1.0)
             return
         if not accepted:
-            self.get_logger().warn("ignored /joint_commands: emergency stop latched (call ~/release)",
-                                   throttle_duration_sec=2.0)
+            self.get_logger().warn(f"ignored /joint_commands: {self.sim.latched} latched (call ~/release "
+                                   "or ~/reset)", throttle_duration_sec=2.0)
         else:
             self.last_command_time = time.monotonic()
-            self.set_status(DiagnosticStatus.OK, "running")
-        if self.time_mode == "lockstep":
+            self.commanded = True
+            if self.brake:
+                self.set_status(DiagnosticStatus.OK, "running")
+        if lockstep:
             self.stepped_stamp = stamp
             self.sim.run(self.lockstep_period, self.dt)
             self.check_overspeed()
             self.publish_state()
 
     def check_overspeed(self):
-        """A drive trips on overspeed: brake when a joint runs above OVERSPEED × its limit
-        (e.g. the last effort of a dead controller, held until the command timeout)."""
+        """A drive trips on overspeed: brake and latch (safe torque off) when a joint runs above
+        OVERSPEED × its limit (e.g. the last effort of a dead controller, an unstable loop)."""
+        if self.sim.command_interface != "effort" or self.sim.braked:
+            return
         v = np.abs(self.sim.state.velocity)
-        if self.sim.command_interface == "effort" and not self.sim.braked and np.any(v > self.overspeed):
+        if (v > self.overspeed).any():
             j = int(np.argmax(v / self.overspeed))
-            self.sim.stop()
-            self.last_command_time = None
-            self.set_status(DiagnosticStatus.WARN, f"braked: overspeed, {self.model.joint_names[j]} at "
-                                                   f"{v[j]:.3g} > {self.overspeed[j]:.3g} (rad|m)/s; holding")
+            self.latch("overspeed", f"{self.joint_names[j]} at {v[j]:.3g} > {self.overspeed[j]:.3g} "
+                                    "(rad|m)/s; ")
 
     def check_command_timeout(self, now):
         if (self.command_timeout > 0.0 and self.last_command_time is not None
-                and now - self.last_command_time > self.command_timeout and not self.sim.emergency_stopped):
+                and now - self.last_command_time > self.command_timeout and not self.sim.latched):
             self.sim.stop()
             self.last_command_time = None
             self.set_status(DiagnosticStatus.WARN, f"braked: command timeout (no /joint_commands for "
-                                                   f"{self.command_timeout:g} s); holding")
+                                                   f"{self.command_timeout:g} s); holding until the next "
+                                                   "command", "command timeout")
 
     def on_tick(self):
         now = time.monotonic()
@@ -211,10 +239,13 @@ class SimDriver(Node):
         due = int((now - self.start) / self.dt) - self.steps_done
         limit = max(1, int(MAX_CATCH_UP / self.dt))
         if due > limit:
-            self.get_logger().warn(f"simulation fell {due} steps behind the wall clock; skipping "
-                                   f"{due - limit} (total skipped {self.skipped_steps + due - limit})",
-                                   throttle_duration_sec=5.0)
-            self.skipped_steps += due - limit
+            if self.commanded:
+                self.get_logger().warn(f"simulation fell {due} steps behind the wall clock; skipping "
+                                       f"{due - limit} (total skipped {self.skipped_steps + due - limit})",
+                                       throttle_duration_sec=5.0)
+                self.skipped_steps += due - limit
+            # else: start-up (nothing commands the arm yet, the process is still settling in its
+            # graph): the clock is re-anchored, not counted as time the simulation fell behind.
             self.steps_done += due - limit
             due = limit
         for _ in range(due):
@@ -240,17 +271,9 @@ class SimDriver(Node):
         if self.clock_pub is not None:
             self.clock_pub.publish(Clock(clock=stamp))
         # The wrench first: a controller woken by the state then most likely has the matching one.
-        wrench = WrenchStamped(wrench=wrench_from_vector(self.sensor.measure(self.sim.measure_contact())))
-        wrench.header.stamp = stamp
-        wrench.header.frame_id = self.model.tool_frame
-        self.wrench_pub.publish(wrench)
-        state = self.sim.state
-        msg = JointStateMsg(name=self.joint_names, position=state.position.tolist(),
-                            velocity=state.velocity.tolist())
-        if self.sim.command_interface == "effort":
-            msg.effort = state.effort.tolist()
-        msg.header.stamp = stamp
-        self.state_pub.publish(msg)
+        m = self.messages
+        self.wrench_pub.publish(m.wrench(stamp, self.sensor.measure(self.sim.measure_contact())))
+        self.state_pub.publish(m.joint_state(stamp, self.sim.state))
 
 
 def main(args=None):

@@ -5,16 +5,21 @@ import numpy as np
 from rclpy.parameter import Parameter as RosParameter
 
 from arm_control.contact import ForceSensor, planes_from_parameters
-from arm_control.simulation import COMMAND_INTERFACES
+from arm_control.simulation import COMMAND_INTERFACES, check_positions
 from arm_kinematics.nodes.ros_common import ROBOT_PARAMETERS, Parameter, declare_parameters, declare_robot
 
 ParameterType = RosParameter.Type
 
 
+START_MARGIN = 0.1      # of a joint's range: the default start pose keeps this far from a limit
+
+
 def default_initial_positions(model):
-    """Zero where zero is within the limits, else the middle of the range."""
+    """Zero where zero is inside the limits with a margin (START_MARGIN of the range), else the
+    middle of the range (a Panda's joint 6 at zero would sit 0.0175 rad from its lower limit)."""
     mid = 0.5 * (model.lower + model.upper)
-    return np.where((model.lower <= 0.0) & (model.upper >= 0.0), 0.0, mid)
+    margin = START_MARGIN * (model.upper - model.lower)
+    return np.where((model.lower + margin <= 0.0) & (model.upper - margin >= 0.0), 0.0, mid)
 
 
 @dataclass
@@ -40,19 +45,21 @@ def _array(name, description, read_only=True):
 
 PARAMETERS = ROBOT_PARAMETERS + (
     Parameter("publish_rate", 100.0, "Rate of /joint_states (realtime mode); the physics steps due "
-              "run in one batch per period", "Hz", 1.0, 2000.0),
-    Parameter("physics_rate", 1000.0, "Rate of the fixed simulation step", "Hz", 1.0, 20000.0),
+              "run in one batch per period", "Hz", 1.0, 2000.0, read_only=True),
+    Parameter("physics_rate", 1000.0, "Rate of the fixed simulation step", "Hz", 1.0, 20000.0,
+              read_only=True),
     Parameter("command_interface", "position", "Field of /joint_commands that drives the joints",
-              choices=COMMAND_INTERFACES),
+              choices=COMMAND_INTERFACES, read_only=True),
     Parameter("time_mode", "realtime", "realtime: steps follow the wall clock; lockstep: one "
               "lockstep_period per /joint_commands message, /clock published",
-              choices=("realtime", "lockstep")),
+              choices=("realtime", "lockstep"), read_only=True),
     Parameter("lockstep_period", 0.0, "Simulated time per command in lockstep; 0 = 1/publish_rate",
-              "s", 0.0, 10.0),
+              "s", 0.0, 10.0, read_only=True),
     Parameter("command_timeout", 0.0, "Hold (position/velocity) or brake (effort) when no command "
-              "arrives for this long (wall clock); 0 = never", "s", 0.0, 3600.0),
+              "arrives for this long (wall clock); 0 = never; may change at run time", "s", 0.0, 3600.0),
     Parameter("initial_positions", [float("nan")], "Initial joint positions in the model's joint "
-              "order; [nan] = zero or mid-range", "rad | m"),
+              "order; [nan] = zero where it is 10 % of the range inside the limits, else mid-range",
+              "rad | m", read_only=True),
     _array("contact_plane_points", "Contact planes: a point on each surface in {B}, x y z per plane "
            "[m] (finite)"),
     _array("contact_plane_normals", "Contact planes: unit normal of each surface in {B}, pointing out "
@@ -63,10 +70,11 @@ PARAMETERS = ROBOT_PARAMETERS + (
     _array("contact_friction", "Contact planes: Coulomb friction coefficient per plane (>= 0; "
            "empty = 0)"),
     Parameter("ft_force_noise", 0.0, "Standard deviation of the Gaussian noise on each force "
-              "component of /ft_sensor/wrench", "N", 0.0, 1000.0),
+              "component of /ft_sensor/wrench", "N", 0.0, 1000.0, read_only=True),
     Parameter("ft_torque_noise", 0.0, "Standard deviation of the Gaussian noise on each torque "
-              "component of /ft_sensor/wrench", "N·m", 0.0, 1000.0),
-    Parameter("ft_noise_seed", 0, "Seed of the force sensor's noise generator", "", 0, 2**31 - 1),
+              "component of /ft_sensor/wrench", "N·m", 0.0, 1000.0, read_only=True),
+    Parameter("ft_noise_seed", 0, "Seed of the force sensor's noise generator", "", 0, 2**31 - 1,
+              read_only=True),
     _array("disturbance_torque", "Effort interface: constant disturbance added to each joint's motor "
            "torque, in the model's joint order [N·m | N]; empty = none; may change at run time",
            read_only=False),
@@ -79,8 +87,7 @@ PARAMETERS = ROBOT_PARAMETERS + (
 def declare_driver_parameters(node):
     model = declare_robot(node)
     p = declare_parameters(node, PARAMETERS)
-    q0 = (default_initial_positions(model) if np.isnan(p.initial_positions).all()
-          else np.array(p.initial_positions))
+    q0 = checked_initial_positions(model, p.initial_positions)
 
     def values(name):
         value = getattr(p, name)
@@ -102,3 +109,16 @@ def checked_disturbance(name, values, size):
     if len(values) != size or not np.isfinite(values).all():
         raise ValueError(f"parameter {name!r} needs {size} finite values, got {values}")
     return np.array(values, dtype=float)
+
+
+def checked_initial_positions(model, values):
+    """[nan] = the default start pose; else one finite value per joint inside its limits
+    (ValueError naming the parameter and the joint: the driver cannot start)."""
+    values = np.array(values, dtype=float)
+    if values.size == 1 and np.isnan(values[0]):
+        return default_initial_positions(model)
+    if values.size != model.n:
+        raise ValueError(f"parameter 'initial_positions' needs {model.n} values (one per joint: "
+                         f"{', '.join(model.joint_names)}) or [nan], got {values.size}")
+    check_positions(model, values, "parameter 'initial_positions'")
+    return values

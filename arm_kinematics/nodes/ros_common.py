@@ -174,23 +174,46 @@ def positions_from_joint_state(model, msg, field="position", require_all=True):
     """Values of `field` (position, velocity, effort) in the model's joint order.
 
     require_all: every model joint must be present; otherwise missing joints are NaN and the
-    caller decides. Unknown names, wrong lengths and non-finite values raise JointStateError.
+    caller decides. Unknown or repeated names, wrong lengths and non-finite values raise
+    JointStateError naming the field.
     """
-    values = getattr(msg, field)
-    if len(values) != len(msg.name):
-        raise JointStateError(f"{field} has {len(values)} entries for {len(msg.name)} names")
+    values, names = getattr(msg, field), msg.name
+    if len(values) != len(names):
+        raise JointStateError(f"{field} has {len(values)} entries for {len(names)} names")
+    model_names, index = _joint_index(model)
+    if names == model_names:          # the usual message: every joint once, in the model's order
+        out = np.array(values, dtype=float)
+        if not np.isfinite(out).all():
+            i = int(np.flatnonzero(~np.isfinite(out))[0])
+            raise JointStateError(f"{field} of {names[i]!r} is not finite ({out[i]})")
+        return out
     out = np.full(model.n, np.nan)
-    index = {name: i for i, name in enumerate(model.joint_names)}
-    for name, value in zip(msg.name, values, strict=True):
+    seen = set()
+    for name, value in zip(names, values, strict=True):
         if name not in index:
-            raise JointStateError(f"unknown joint {name!r} (model joints: {', '.join(model.joint_names)})")
+            raise JointStateError(f"unknown joint {name!r} (model joints: {', '.join(model_names)})")
+        if name in seen:
+            raise JointStateError(f"name: joint {name!r} appears twice")
+        seen.add(name)
         if not math.isfinite(value):
             raise JointStateError(f"{field} of {name!r} is not finite ({value})")
         out[index[name]] = value
     if require_all and np.isnan(out).any():
-        missing = [model.joint_names[i] for i in np.flatnonzero(np.isnan(out))]
+        missing = [model_names[i] for i in np.flatnonzero(np.isnan(out))]
         raise JointStateError(f"missing joint(s) {', '.join(missing)} in {field}")
     return out
+
+
+_JOINT_INDEX = {}
+
+
+def _joint_index(model):
+    """(joint names as a list, {name: index}) of `model`, built once per model."""
+    entry = _JOINT_INDEX.get(id(model))
+    if entry is None or entry[0] is not model:
+        names = list(model.joint_names)
+        entry = _JOINT_INDEX[id(model)] = (model, names, {name: i for i, name in enumerate(names)})
+    return entry[1], entry[2]
 
 
 # /joint_states and /joint_commands are reliable (docs/design.md: MoveIt and robot_state_publisher
