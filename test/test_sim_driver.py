@@ -83,6 +83,9 @@ def test_bad_commands_are_rejected_and_the_driver_keeps_running(ros, driver):
          "rejected /joint_commands: position of 'joint_1' is not finite (nan)"),
         (JointState(name=["joint_1", "joint_2"], position=[1.0]),
          "rejected /joint_commands: position has 1 entries for 2 names"),
+        # A joint named twice (issue 22): the out-of-limits first value must not hide behind the second.
+        (JointState(name=["joint_1", "joint_1"], position=[1e300, 0.5]),
+         "rejected /joint_commands: name: joint 'joint_1' appears twice"),
         (JointState(name=["joint_1"], position=[10.0]),              # beyond the limit
          "rejected /joint_commands: position command: joint joint_1 = 10 is outside its limits "
          "[-3.14159, 3.14159]"),
