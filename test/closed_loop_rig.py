@@ -47,7 +47,8 @@ class Rig:
         self.ros = ros
         params = {"robot": robot, "command_interface": "effort", "time_mode": "lockstep",
                   "lockstep_period": LOCKSTEP, "physics_rate": 1000.0, "initial_positions": list(initial)}
-        self.driver = ros.start("sim_driver", dict(params, **(driver or {})))
+        self.driver_params = dict(params, **(driver or {}))
+        self.driver = ros.start("sim_driver", self.driver_params)
         self.controller = ros.start("arm_controller", dict({"robot": robot, "command_interface": "effort"},
                                                             **(controller or {})))
         self.states = []              # (t, q, qd, effort)
