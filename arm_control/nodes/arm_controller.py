@@ -13,81 +13,47 @@ sent before the driver matched it would be lost.
 Interfaces: ``~/follow_joint_trajectory`` and ``~/joint_trajectory`` (nodes/trajectory_action.py),
 ``~/cartesian_target`` (geometry_msgs/PoseStamped in {B}: a straight line there),
 ``~/wrench_target`` (geometry_msgs/WrenchStamped: the force set-point in the constraint frame),
-``~/set_mode`` (arm_interfaces/srv/SetControlMode, bumpless), gains as parameters
-(nodes/controller_parameters.py).
+``~/set_mode`` (arm_interfaces/srv/SetControlMode, bumpless; these three in
+nodes/controller_requests.py), gains as parameters (nodes/controller_parameters.py), the
+parameter table in nodes/arm_controller_parameters.py. The driver's command interface, time
+mode and brake cause come from its latched ~/status (nodes/driver_link.py).
 """
 import time
 
 import numpy as np
-from arm_interfaces.msg import ControllerState, ErrorCode
-from arm_interfaces.srv import SetControlMode
+from arm_interfaces.msg import ControllerState
 from diagnostic_msgs.msg import DiagnosticStatus
-from geometry_msgs.msg import PoseStamped, WrenchStamped
+from geometry_msgs.msg import WrenchStamped
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.time import Time
 from sensor_msgs.msg import JointState
 
-from arm_control.control_loop import CartesianLine, ControlLoop
+from arm_control.control_loop import ControlLoop
 from arm_control.controllers import CONTROLLERS, JointReference, scaled_model
+from arm_control.nodes.arm_controller_parameters import (
+    FORCE_MODES,
+    NODE_PARAMETERS,
+    PARAMETERS,
+    TRAJECTORY_MODES,
+)
 from arm_control.nodes.controller_messages import fill_controller_state
-from arm_control.nodes.controller_parameters import GAIN_TABLE, GainParameters
+from arm_control.nodes.controller_parameters import GainParameters
+from arm_control.nodes.controller_requests import ControllerRequests
 from arm_control.nodes.driver_link import AUTO, DriverLink, effort_mode_refusal
 from arm_control.nodes.reader_matching import ReadersMatched
 from arm_control.nodes.trajectory_action import TrajectoryInterface
-from arm_control.simulation import COMMAND_INTERFACES
 from arm_control.state_stamps import REFUSED, RESYNC, StampWatch
 from arm_control.trajectory_execution import PATH_TOLERANCE_VIOLATED, Tolerances
-from arm_kinematics.nodes.conversions import (
-    PoseError,
-    transform_from_pose,
-    vector_from_wrench,
-)
+from arm_kinematics.nodes.conversions import vector_from_wrench
 from arm_kinematics.nodes.ros_common import (
     LATCHED,
     RELIABLE,
     RELIABLE_PUBLISHER,
-    ROBOT_PARAMETERS,
-    Parameter,
     declare_parameters,
     declare_robot,
     run_node,
 )
-
-MODES = ("hold",) + tuple(CONTROLLERS)
-TRAJECTORY_MODES = ("joint_pd", "computed_torque", "compliance")
-CARTESIAN_MODES = ("cartesian", "force", "hybrid")
-FORCE_MODES = ("force", "hybrid")
-NODE_PARAMETERS = (
-    Parameter("mode", "computed_torque", "Control mode at start-up (then ~/set_mode)", choices=MODES,
-              read_only=True),
-    # The same name as sim_driver's, so one `-p command_interface:=...` sets both.
-    Parameter("command_interface", AUTO, "Field of /joint_commands: the driver's command interface; auto = "
-              "the one the driver announces on driver_status_topic", choices=(AUTO,) + COMMAND_INTERFACES,
-              read_only=True),
-    Parameter("driver_status_topic", "/sim_driver/status", "The driver's latched status: its command "
-              "interface, time mode and why its brakes are on", read_only=True),
-    Parameter("model_mass_scale", 1.0, "Scale of every link mass and inertia in the controller's model "
-              "(1 = exact; 1.1 = a 10 % error)", "", 0.1, 10.0, read_only=True),
-    Parameter("match_timeout", 2.0, "At start-up, answer no state until the readers on the graph of "
-              "/joint_commands and ~/controller_state (and one of /joint_commands at least) have matched, "
-              "for this long at most; 0 = answer at once", "s", 0.0, 60.0, read_only=True),
-    # From here on (not read-only): read into self.tolerance by name.
-    Parameter("path_position_tolerance", 0.0, "Default path tolerance per joint; 0 = none", "rad | m",
-              0.0, 1e6),
-    Parameter("goal_position_tolerance", 0.01, "Default goal tolerance per joint; 0 = none", "rad | m",
-              0.0, 1e6),
-    Parameter("stopped_velocity_tolerance", 0.05, "Default goal velocity tolerance; 0 = none", "rad/s | m/s",
-              0.0, 1e6),
-    Parameter("goal_time_tolerance", 1.0, "Default time after the end to reach the goal tolerance", "s",
-              0.0, 1e6),
-    Parameter("state_timeout", 1.0, "No /joint_states for this long (wall clock): abort and report", "s",
-              0.0, 1e6),
-    Parameter("velocity_feedback", 10.0, "Velocity interface: q̇ = q̇_d + k (q_d − q)", "1/s", 0.0, 1e6),
-    Parameter("cartesian_speed", 0.2, "Peak tool speed of ~/cartesian_target lines", "m/s", 0.0, 1e6),
-    Parameter("cartesian_angular_speed", 0.5, "Peak tool angular speed of ~/cartesian_target", "rad/s",
-              0.0, 1e6),
-)
-PARAMETERS = ROBOT_PARAMETERS + NODE_PARAMETERS + GAIN_TABLE
 
 
 class ArmController(Node):
@@ -104,6 +70,7 @@ class ArmController(Node):
         self.tolerance = {row.name: getattr(p, row.name) for row in NODE_PARAMETERS if not row.read_only}
         self.gain_parameters = GainParameters(self, self.model, self.on_gains)
         self.add_on_set_parameters_callback(self.gain_parameters.on_set)
+        self.add_on_set_parameters_callback(self.on_set_tolerances)
         self.loop = ControlLoop(self.model, {mode: self.make_controller(mode)}, mode)
         self.wrench_T = None
         self.sent = False
@@ -124,9 +91,7 @@ class ArmController(Node):
         self.create_subscription(JointState, "/joint_states", self.on_state, RELIABLE)
         self.wrench_sub = None      # /ft_sensor/wrench, subscribed in the force modes only (it doubles
         self.need_wrench(mode)      # the executor's work per cycle: measured in bench_control)
-        self.create_subscription(PoseStamped, "~/cartesian_target", self.on_cartesian_target, 10)
-        self.create_subscription(WrenchStamped, "~/wrench_target", self.on_wrench_target, 10)
-        self.create_service(SetControlMode, "~/set_mode", self.on_set_mode)
+        self.requests = ControllerRequests(self)
         self.trajectories = TrajectoryInterface(self)
         self.create_timer(0.25, self.watchdog)
         self.create_timer(0.02, self.answer_waiting_state)
@@ -252,6 +217,15 @@ class ArmController(Node):
             self.report(DiagnosticStatus.ERROR, f"driver lost: no usable /joint_states for {timeout:g} s; "
                         "holding, goals refused until it is back")
 
+    def on_set_tolerances(self, parameters):
+        """The defaults of goals and the loop's timeouts apply at run time (ranges: rclpy's)."""
+        for p in parameters:
+            if p.name in self.tolerance:
+                self.tolerance[p.name] = float(p.value)
+                if p.name == "state_timeout":
+                    self.stamps.resync_after = float(p.value) or 1.0
+        return SetParametersResult(successful=True)
+
     def report(self, level, message):
         if message == self.status:
             return
@@ -300,62 +274,6 @@ class ArmController(Node):
 
     def on_wrench(self, msg):
         self.wrench_T = vector_from_wrench(msg.wrench)
-
-    def on_wrench_target(self, msg):
-        wrench = vector_from_wrench(msg.wrench)
-        if not np.isfinite(wrench).all():
-            return self.get_logger().warn(f"refused ~/wrench_target: not finite {wrench.tolist()}")
-        self.loop.submit_wrench(wrench)
-
-    def on_cartesian_target(self, msg):
-        if self.loop.mode not in CARTESIAN_MODES:
-            return self.get_logger().warn(f"refused ~/cartesian_target: mode {self.loop.mode}; "
-                                          f"~/set_mode one of {', '.join(CARTESIAN_MODES)}")
-        if self.driver_refusal():
-            return self.get_logger().warn(f"refused ~/cartesian_target: {self.driver_refusal()}")
-        try:
-            T_goal = transform_from_pose(msg.pose)
-        except PoseError as e:
-            return self.get_logger().warn(f"refused ~/cartesian_target: {e}")
-        t = self.tolerance
-        self.loop.submit_cartesian(CartesianLine(self.model, T_goal, t["cartesian_speed"],
-                                                 t["cartesian_angular_speed"]))
-
-    def on_set_mode(self, request, response):
-        response.previous_mode = self.loop.mode
-        problem = self.mode_refusal(request)
-        if not problem:
-            axes = list(request.force_selection) or None
-            R_B_C = None
-            if request.mode in ("force", "hybrid") and self.loop.last_state is not None:
-                frame = request.constraint_frame or "tool"
-                R_B_C = (np.eye(3) if self.model.is_base_frame(frame)
-                         else self.model.fk(self.loop.last_state.q, frame=frame)[:3, :3])
-            self.need_wrench(request.mode)
-            self.loop.submit_mode(request.mode, self.make_controller(request.mode, axes), R_B_C)
-            self.get_logger().info(f"mode {response.previous_mode} -> {request.mode}")
-        response.success = not problem
-        response.error_code = ErrorCode(val=ErrorCode.SUCCESS if not problem else ErrorCode.INVALID_REQUEST,
-                                        message=problem, source="arm_controller")
-        response.message = problem or f"mode {request.mode} (bumpless: holding the measured state)"
-        return response
-
-    def mode_refusal(self, request):
-        if request.mode not in MODES:
-            return f"mode: {request.mode!r} is not one of {', '.join(MODES)}"
-        interface = self.link.interface
-        if interface is not None and effort_mode_refusal(request.mode, interface):
-            return f"mode: {effort_mode_refusal(request.mode, interface)}"
-        if len(request.force_selection) not in (0, 6) or any(v > 1 for v in request.force_selection):
-            return f"force_selection: 6 values of 0 or 1 (or none), got {list(request.force_selection)}"
-        frame = request.constraint_frame
-        if frame and frame not in ("tool",) and not self.model.is_base_frame(frame) \
-                and frame not in self.model.frame_names:
-            return f"constraint_frame: unknown frame {frame!r}"
-        if request.mode in ("force", "hybrid") and request.force_selection:
-            return self.gain_parameters.check(request.mode, {}, request.force_selection)
-        return ""
-
 
 def main(args=None):
     run_node(ArmController, args, PARAMETERS)
