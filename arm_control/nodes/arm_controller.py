@@ -202,6 +202,8 @@ class ArmController(Node):
         self.sent = True
 
     def publish_controller_state(self, stamp, q, qd, result):
+        if not self.state_pub.get_subscription_count():
+            return      # filling and serialising it costs more than the law: only for a reader
         self.state_pub.publish(fill_controller_state(self.controller_state, stamp, self.loop.mode, q, qd,
                                                      result, self.wrench_T))
 

@@ -21,11 +21,11 @@ keep their previous command.
 import time
 
 import numpy as np
+from builtin_interfaces.msg import Time as TimeMsg
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
-from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState as JointStateMsg
 from std_srvs.srv import Trigger
@@ -193,7 +193,7 @@ class SimDriver(Node):
             mask = ~np.isnan(values)
             if not mask.any():
                 raise JointStateError(f"no {field} values")
-            accepted = self.sim.command(np.nan_to_num(values), mask)
+            accepted = self.sim.command(values, mask)       # NaN only where mask is False: not taken
         except (JointStateError, CommandError) as e:
             self.get_logger().warn(f"rejected /joint_commands: {e}", throttle_duration_sec=1.0)
             return
@@ -263,16 +263,21 @@ class SimDriver(Node):
 
     def stamp(self):
         if self.time_mode == "lockstep":
-            return Time(nanoseconds=int(round(self.sim.time * 1e9))).to_msg()
+            sec, nanosec = divmod(int(round(self.sim.time * 1e9)), 1_000_000_000)
+            return TimeMsg(sec=sec, nanosec=nanosec)
         return self.get_clock().now().to_msg()
 
     def publish_state(self):
         stamp = self.stamp()
-        if self.clock_pub is not None:
+        # /clock and the wrench only when someone listens (each publish costs as much as the state's;
+        # both topics are volatile, so a reader joining later misses nothing it could have had).
+        if self.clock_pub is not None and self.clock_pub.get_subscription_count():
             self.clock_pub.publish(Clock(clock=stamp))
         # The wrench first: a controller woken by the state then most likely has the matching one.
         m = self.messages
-        self.wrench_pub.publish(m.wrench(stamp, self.sensor.measure(self.sim.measure_contact())))
+        wrench_T = self.sensor.measure(self.sim.measure_contact())      # drawn always: seeded noise
+        if self.wrench_pub.get_subscription_count():
+            self.wrench_pub.publish(m.wrench(stamp, wrench_T))
         self.state_pub.publish(m.joint_state(stamp, self.sim.state))
 
 
