@@ -2,7 +2,6 @@
 control_msgs code, a new goal replaces a running one without a jump in the reference, cancel
 holds, an emergency stop mid-motion ends the goal with PATH_TOLERANCE_VIOLATED."""
 import numpy as np
-import pytest
 from arm_interfaces.msg import ControllerState
 from closed_loop_rig import LOCKSTEP, PUMA, Q0, Rig, duration, trajectory_message
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
@@ -72,9 +71,6 @@ def test_each_invalid_goal_gets_its_code(ros):
     assert result.error_code == SUCCESSFUL, result.error_string
 
 
-# The test replans from the last state it received; on a loaded machine that state lags the
-# lockstep loop, and the replacement then has to catch up faster than v_max·dt (seen at load 10).
-@pytest.mark.flaky(reruns=1)
 def test_a_new_goal_replaces_the_running_one_without_a_jump_and_cancel_holds(ros):
     rig = Rig(ros)
     states = []
@@ -83,10 +79,14 @@ def test_a_new_goal_replaces_the_running_one_without_a_jump_and_cancel_holds(ros
     first = rig.send(trajectory_message(NAMES, move(Q0, FAR, scaling=0.2)))
     rig.wait_until(rig.now + 0.5, "half a second into the first move")
     switch = len(states)
-    # Replanned from the measured state, velocity included, as a replanning client does.
-    _, q_now, qd_now, _ = rig.states[-1]
+    # The replacement names only where to go and by when (stamp 0: start now), so it starts from the
+    # controller's own reference, wherever the loop is when it takes it over. A goal replanned from
+    # the last state this test received (once the case here) started from where the arm had been:
+    # under load that view lags the lockstep loop, and the reference had to catch up (a jump).
     second_target = [0.3, -0.6, 0.4, 0.2, 0.5, 0.3]
-    second = rig.send(trajectory_message(NAMES, move(JointState(q_now, qd_now, np.zeros(6)), second_target)))
+    zero = [0.0] * 6
+    second = rig.send(JointTrajectory(joint_names=NAMES, points=[JointTrajectoryPoint(
+        positions=second_target, velocities=zero, accelerations=zero, time_from_start=duration(2.0))]))
     result = rig.result(first)
     print(f"\nfirst goal: code {result.error_code}: {result.error_string}")
     assert result.error_code == INVALID_GOAL and "replaced" in result.error_string
@@ -104,18 +104,34 @@ def test_a_new_goal_replaces_the_running_one_without_a_jump_and_cancel_holds(ros
     assert around.max() <= v_step, "no jump in the reference"
 
     # Cancel mid-motion: the goal ends canceled and the arm holds where it was.
+    third_from = len(states)
     handle = rig.send(trajectory_message(NAMES, move(second_target, FAR)))
     rig.wait_until(rig.now + 0.4, "0.4 s into the third move")
     cancel = rig.cancel(handle)
     assert len(cancel.goals_canceling) == 1
     result = rig.result(handle)
     assert "canceled" in result.error_string
-    t_cancel = rig.now
-    rig.wait_until(t_cancel + 0.3, "the arm to stop")
-    held = rig.states[-1][1]
-    rig.wait_until(rig.now + 0.5, "half a second of holding")
-    drift = np.abs(rig.states[-1][1] - held).max()
-    print(f"after cancel: holding at {np.round(held, 4).tolist()}, drift over 0.5 s {drift:.2e} rad")
+    # When the loop took the cancel is in its own reference (it stops: zero velocity), not at the
+    # time this test's lagging view showed when the cancel was answered.
+    def holding():
+        away = next((k for k in range(third_from, len(states))      # the third move under way
+                     if np.abs(np.subtract(states[k].reference.positions, second_target)).max() > 0.01), None)
+        return away is not None and next((k for k in range(away, len(states))
+                                          if not np.any(states[k].reference.velocities)), None)
+    ros.spin_until(holding, 60.0, "the controller's reference to stop at the cancel")
+    m = states[holding()]
+    t_cancel = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+    at_cancel = rig.states[rig.wait_for_state(lambda t, *_: t >= t_cancel, 0, "the state at the cancel")][1]
+    # The arm, moving at the cancel, overshoots (~0.02 rad) and comes back with the loop's time
+    # constant (~0.07 s): after 0.5 s it is back where the cancel found it, and stays.
+    settled = rig.wait_for_state(lambda t, *_: t >= t_cancel + 0.5, 0, "0.5 s after the cancel")
+    rig.wait_until(rig.states[settled][0] + 0.5, "half a second of holding")
+    held = rig.states[settled][1]
+    drift = max(np.abs(s[1] - held).max() for s in rig.states[settled:])
+    overshoot = max(np.abs(s[1] - at_cancel).max() for s in rig.states[settled - 250:settled])
+    print(f"after cancel: overshoot {overshoot:.2e} rad, back at the cancel pose within "
+          f"{np.abs(held - at_cancel).max():.2e} rad, drift over 0.5 s {drift:.2e} rad")
+    assert np.abs(held - at_cancel).max() < 1e-3, "the hold is where the cancel found the arm"
     assert np.abs(held - np.array(FAR)).max() > 0.05, "stopped short of the cancelled target"
     assert drift < 1e-3
 
