@@ -10,7 +10,7 @@ figures are computed from /joint_states, independently of what the controller re
 import numpy as np
 from builtin_interfaces.msg import Duration
 from rclpy.action import ActionClient
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from robot_samples import ROBOTS
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
@@ -22,6 +22,10 @@ PUMA = str(ROBOTS / "puma560.yaml")
 LOCKSTEP = 0.002                      # s of simulated time per control cycle (500 Hz)
 Q0 = [0.0, -0.5, 0.3, 0.0, 0.4, 0.0]  # rad, a PUMA pose away from singularities
 DEEP = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)   # keep what arrives while busy
+# The nodes' ~/status writers keep one message (latched); a reader of depth 1 loses one replaced
+# before it was taken (a refusal, then "running" at the next state): a test keeps them all.
+STATUS_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def duration(t):

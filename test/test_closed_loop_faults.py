@@ -2,13 +2,12 @@
 a time base that goes back, the driver killed and restarted. Nothing hangs: the running goal is
 aborted with a clear code, the status says what happened, the loop recovers by itself."""
 import numpy as np
-from closed_loop_rig import PUMA, Q0, Rig, duration
+from closed_loop_rig import PUMA, Q0, STATUS_QOS, Rig, duration
 from diagnostic_msgs.msg import DiagnosticStatus
 from sensor_msgs.msg import JointState
 from test_lockstep_handshake import joint_state, play_driver, stamp_ns
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_control.nodes.sim_driver import LATCHED
 from arm_control.trajectory_execution import INVALID_GOAL, PATH_TOLERANCE_VIOLATED, SUCCESSFUL
 from arm_kinematics import RobotModel
 
@@ -24,7 +23,7 @@ def one_point(q, t):
 
 def statuses(ros, topic):
     received = []
-    ros.node.create_subscription(DiagnosticStatus, topic, received.append, LATCHED)
+    ros.node.create_subscription(DiagnosticStatus, topic, received.append, STATUS_QOS)
     return received
 
 
@@ -49,7 +48,7 @@ def test_a_time_base_that_goes_back_is_taken_after_the_state_timeout(ros, robot_
     """The first state far in the future (answered: nothing to compare it with), then states of
     an ordinary clock: refused as stale, reported, and after state_timeout taken as the new time
     base (a lockstep driver restarted with its clock at 0 looks the same)."""
-    _, commands, status, states = play_driver(ros, robot_path)
+    proc, commands, _, states = play_driver(ros, robot_path)
     states.publish(joint_state(FUTURE_NS))
     ros.spin_until(lambda: commands, 20.0, "the command for the first state")
     t = 1_000_000_000
@@ -58,7 +57,7 @@ def test_a_time_base_that_goes_back_is_taken_after_the_state_timeout(ros, robot_
         t += 2_000_000
         ros.executor.spin_once(timeout_sec=0.02)
         assert t < 1_000_000_000 + 2_000_000 * 2_000, "no command for the new time base"
-    assert any("stale /joint_states" in s.message for s in status), [s.message for s in status]
+    assert "stale /joint_states" in proc.log()
     first = next(c for c in commands if stamp_ns(c) < FUTURE_NS)
     assert 1_000_000_000 <= stamp_ns(first) < t
 
@@ -80,7 +79,8 @@ def test_the_driver_killed_and_restarted(ros):
     # Restarted: its clock starts again at 0; the controller takes it up and follows a new goal.
     rig.states.clear()
     rig.driver = ros.start("sim_driver", rig.driver_params)
-    ros.spin_until(lambda: status[-1].message == "running", 60.0, "the controller to run again")
+    ros.spin_until(lambda: status[-1].message == "running" and rig.states, 60.0,
+                   "the controller to run again (and the restarted driver's states here)")
     assert rig.now < 5.0, "the restarted driver's clock"
     result = rig.result(rig.send(one_point(NEAR, 0.5)))
     assert result.error_code == SUCCESSFUL, result.error_string

@@ -5,13 +5,12 @@ import time
 
 import numpy as np
 import pytest
-from closed_loop_rig import DEEP, PUMA, Q0, duration, set_mode
+from closed_loop_rig import DEEP, PUMA, Q0, STATUS_QOS, duration, set_mode
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.action import ActionClient
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_control.nodes.sim_driver import LATCHED
 from arm_control.nodes.trajectory_action import FollowJointTrajectory
 from arm_control.trajectory_execution import INVALID_GOAL, SUCCESSFUL
 from arm_kinematics import RobotModel
@@ -30,7 +29,8 @@ class Loop:
                                  "lockstep_period": 0.002, "initial_positions": Q0, **(driver or {})})
         self.controller = ros.start("arm_controller", {"robot": PUMA, **(controller or {})})
         ros.node.create_subscription(JointState, "/joint_states", self.states.append, DEEP)
-        ros.node.create_subscription(DiagnosticStatus, "/arm_controller/status", self.status.append, LATCHED)
+        ros.node.create_subscription(DiagnosticStatus, "/arm_controller/status", self.status.append,
+                                     STATUS_QOS)
         self.action = ActionClient(ros.node, FollowJointTrajectory, "/arm_controller/follow_joint_trajectory")
         ros.spin_until(self.action.server_is_ready, 60.0, "the follow_joint_trajectory action server")
         ros.spin_until(lambda: self.states, 60.0, "the first joint state")
@@ -67,7 +67,7 @@ def test_lockstep_follows_a_goal_with_every_command_interface(ros, interface):
 
 def test_an_explicit_interface_other_than_the_drivers_refuses_goals_naming_both(ros):
     loop = Loop(ros, "effort", controller={"command_interface": "position"})
-    ros.spin_until(lambda: loop.status and "refusing goals" in loop.status[-1].message, 30.0,
+    ros.spin_until(lambda: any("refusing goals" in s.message for s in loop.status), 30.0,
                    "the controller's refusal on its status")
     result, _ = loop.goal()
     assert result.error_code == INVALID_GOAL
