@@ -67,7 +67,10 @@ def test_lockstep_follows_a_goal_with_every_command_interface(ros, interface):
 
 def test_an_explicit_interface_other_than_the_drivers_refuses_goals_naming_both(ros):
     loop = Loop(ros, "effort", controller={"command_interface": "position"})
-    ros.spin_until(lambda: any("refusing goals" in s.message for s in loop.status), 30.0,
+    # "refusing goals: ..." when it learns the driver's interface, then "holding (no command sent):
+    # ..." at each state; a reader joining late gets only the newest of the two (transient local).
+    ros.spin_until(lambda: any("the controller sends position commands but the driver" in s.message
+                               and s.level == DiagnosticStatus.ERROR for s in loop.status), 30.0,
                    "the controller's refusal on its status")
     result, _ = loop.goal()
     assert result.error_code == INVALID_GOAL

@@ -8,6 +8,7 @@ controller took the repeat for a stale state)."""
 import time
 
 import numpy as np
+from closed_loop_rig import STATUS_QOS
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -69,7 +70,7 @@ def play_driver(ros, robot_path, params=()):
                                         "mode": "computed_torque", **dict(params)})
     commands, statuses = [], []
     ros.node.create_subscription(JointState, "/joint_commands", commands.append, RELIABLE)
-    ros.node.create_subscription(DiagnosticStatus, "/arm_controller/status", statuses.append, LATCHED)
+    ros.node.create_subscription(DiagnosticStatus, "/arm_controller/status", statuses.append, STATUS_QOS)
     states = ros.node.create_publisher(JointState, "/joint_states", RELIABLE)
     ros.wait_for_subscriber(states)
     return proc, commands, statuses, states
@@ -104,7 +105,9 @@ def test_a_controller_waits_for_the_readers_on_the_graph_then_starts_at_the_time
     says what it waits for, then it starts, and the log names the unmatched topic."""
     ros.node.create_subscription(JointState, "/joint_commands", lambda _: None, NEVER_MATCHED)
     started = time.monotonic()          # the controller's timeout starts after this
-    proc, commands, statuses, states = play_driver(ros, robot_path, {"match_timeout": 3.0})
+    # 6 s: under load the controller's reader of /joint_states matched the test's writer up to 3 s
+    # after start, and no state then reached it before a 3 s timeout.
+    proc, commands, statuses, states = play_driver(ros, robot_path, {"match_timeout": 6.0})
     t = 1_000_000_000
     while not commands and time.monotonic() - started < 30.0:
         states.publish(joint_state(t))
@@ -112,7 +115,7 @@ def test_a_controller_waits_for_the_readers_on_the_graph_then_starts_at_the_time
         spin_for(ros, 0.05)
     assert commands, "no command 30 s after start"
     first_command = time.monotonic()
-    assert first_command - started >= 3.0, f"a command {first_command - started:.2f} s after start"
+    assert first_command - started >= 6.0, f"a command {first_command - started:.2f} s after start"
     assert any("waiting for readers to match: /joint_commands: matched 1 of 2 reader(s)" in s.message
                for s in statuses), [s.message for s in statuses]
     ros.spin_until(lambda: "starting with unmatched readers" in proc.log(), 10.0, "the warning")
