@@ -35,10 +35,12 @@ class Loop:
         ros.spin_until(self.action.server_is_ready, 60.0, "the follow_joint_trajectory action server")
         ros.spin_until(lambda: self.states, 60.0, "the first joint state")
 
-    def goal(self, target=TARGET, timeout=60.0):
-        """Send a one-point goal of MOVE s; (result, wall seconds to it)."""
+    def goal(self, target=TARGET, timeout=60.0, start=0.0):
+        """Send a one-point goal of MOVE s (stamped `start`, 0 = now); (result, wall seconds to it)."""
         trajectory = JointTrajectory(joint_names=list(MODEL.joint_names), points=[
             JointTrajectoryPoint(positions=list(target), time_from_start=duration(MOVE))])
+        stamp = duration(start)
+        trajectory.header.stamp.sec, trajectory.header.stamp.nanosec = stamp.sec, stamp.nanosec
         sent = time.monotonic()
         future = self.action.send_goal_async(FollowJointTrajectory.Goal(trajectory=trajectory))
         self.ros.spin_until(future.done, 30.0, "the goal to be accepted")
@@ -54,11 +56,13 @@ def seconds(msg):
 @pytest.mark.parametrize("interface", ["position", "velocity", "effort"])
 def test_lockstep_follows_a_goal_with_every_command_interface(ros, interface):
     loop = Loop(ros, interface)
-    result, wall = loop.goal()
+    # Stamped 0.5 s ahead of the last state seen (this test's view lags the lockstep loop under
+    # load): the move then ends at a simulated time known here, and its end is read at that stamp.
+    start = seconds(loop.states[-1]) + 0.5
+    result, wall = loop.goal(start=start)
     assert result.error_code == SUCCESSFUL, result.error_string
     assert wall < 60.0
-    end = seconds(loop.states[-1])
-    ros.spin_until(lambda: seconds(loop.states[-1]) > end + 0.1, 30.0, "0.1 s of states after the result")
+    ros.spin_until(lambda: seconds(loop.states[-1]) >= start + MOVE + 0.1, 30.0, "0.1 s after the move")
     error = np.abs(np.array(loop.states[-1].position) - TARGET).max()
     print(f"\n{interface}: SUCCESSFUL in {wall:.2f} s wall, final error {error:.2e} rad")
     assert error < 0.01
