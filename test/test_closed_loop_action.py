@@ -119,16 +119,16 @@ def test_a_new_goal_replaces_the_running_one_without_a_jump_and_cancel_holds(ros
         return away is not None and next((k for k in range(away, len(states))
                                           if not np.any(states[k].reference.velocities)), None)
     ros.spin_until(holding, 60.0, "the controller's reference to stop at the cancel")
-    m = states[holding()]
+    m = states[holding()]       # (the reader may have lost the very first message of the hold)
     t_cancel = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
-    at_cancel = rig.states[rig.wait_for_state(lambda t, *_: t >= t_cancel, 0, "the state at the cancel")][1]
+    at_cancel = np.array(m.reference.positions)     # the hold: the measured pose the cancel found
     # The arm, moving at the cancel, overshoots (~0.02 rad) and comes back with the loop's time
     # constant (~0.07 s): after 0.5 s it is back where the cancel found it, and stays.
     settled = rig.wait_for_state(lambda t, *_: t >= t_cancel + 0.5, 0, "0.5 s after the cancel")
     rig.wait_until(rig.states[settled][0] + 0.5, "half a second of holding")
     held = rig.states[settled][1]
     drift = max(np.abs(s[1] - held).max() for s in rig.states[settled:])
-    overshoot = max(np.abs(s[1] - at_cancel).max() for s in rig.states[settled - 250:settled])
+    overshoot = max(np.abs(s[1] - at_cancel).max() for s in rig.states[max(0, settled - 250):settled])
     print(f"after cancel: overshoot {overshoot:.2e} rad, back at the cancel pose within "
           f"{np.abs(held - at_cancel).max():.2e} rad, drift over 0.5 s {drift:.2e} rad")
     assert np.abs(held - at_cancel).max() < 1e-3, "the hold is where the cancel found the arm"
