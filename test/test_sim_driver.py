@@ -83,6 +83,9 @@ def test_bad_commands_are_rejected_and_the_driver_keeps_running(ros, driver):
          "rejected /joint_commands: position of 'joint_1' is not finite (nan)"),
         (JointState(name=["joint_1", "joint_2"], position=[1.0]),
          "rejected /joint_commands: position has 1 entries for 2 names"),
+        # A joint named twice (issue 22): the out-of-limits first value must not hide behind the second.
+        (JointState(name=["joint_1", "joint_1"], position=[1e300, 0.5]),
+         "rejected /joint_commands: name: joint 'joint_1' appears twice"),
         (JointState(name=["joint_1"], position=[10.0]),              # beyond the limit
          "rejected /joint_commands: position command: joint joint_1 = 10 is outside its limits "
          "[-3.14159, 3.14159]"),
@@ -123,6 +126,7 @@ def test_lockstep_effort_driver_is_deterministic_and_owns_the_clock(ros, robot_p
     from rosgraph_msgs.msg import Clock
 
     from arm_control.simulation import DynamicJointSimulator
+    from arm_dynamics import gravity_torques
     from arm_kinematics import RobotModel
 
     path = robot_path("planar_3r")
@@ -136,10 +140,13 @@ def test_lockstep_effort_driver_is_deterministic_and_owns_the_clock(ros, robot_p
     ros.spin_until(lambda: states, 20.0, "the initial joint state")
     ros.wait_for_subscriber(commands)
     assert states[-1].header.stamp.sec == 0 and states[-1].header.stamp.nanosec == 0
-    offline = DynamicJointSimulator(RobotModel.from_yaml(path), np.array(q0))
+    model = RobotModel.from_yaml(path)
+    offline = DynamicJointSimulator(model, np.array(q0))
     names = ["joint_1", "joint_2", "joint_3"]
     for k in range(20):
-        tau = [2.0 * np.sin(0.3 * k), -1.0, 0.5]
+        # Gravity held, plus a small wobble: the arm stays below the driver's overspeed trip.
+        push = np.array([0.4 * np.sin(0.3 * k), -0.2, 0.1])
+        tau = (gravity_torques(model, offline.state.position) + push).tolist()
         commands.publish(JointState(name=names, effort=tau))
         stamp_ns = (k + 1) * 10_000_000
         ros.spin_until(lambda ns=stamp_ns: states[-1].header.stamp.nanosec == ns, 10.0,
@@ -150,5 +157,5 @@ def test_lockstep_effort_driver_is_deterministic_and_owns_the_clock(ros, robot_p
     assert last.header.stamp.sec == 0 and last.header.stamp.nanosec == 200_000_000
     np.testing.assert_array_equal(last.position, offline.state.position)
     np.testing.assert_array_equal(last.velocity, offline.state.velocity)
-    np.testing.assert_allclose(last.effort, [2.0 * np.sin(0.3 * 19), -1.0, 0.5])
+    np.testing.assert_allclose(last.effort, tau)
     ros.spin_until(lambda: clocks and clocks[-1].clock.nanosec == 200_000_000, 10.0, "/clock at 0.2 s")
