@@ -173,12 +173,14 @@ class ControlLoop:
             return r.q, r.qd, r.qdd
         return state.q, np.zeros(self.model.n), np.zeros(self.model.n)
 
-    def cycle(self, t, q, qd, wrench_T=None, driver_braked=""):
+    def cycle(self, t, q, qd, wrench_T=None, driver_braked="", latency=0.0):
         """One control cycle at time t (s, the state's stamp) → CycleResult. driver_braked (True or
         the cause the driver gives): the driver applies no effort (emergency stop, overspeed trip,
         command timeout): the goal ends, and the reference follows the measured state so nothing
-        jumps or winds up when it lets go."""
-        state = MeasuredState(q, qd, wrench_T)
+        jumps or winds up when it lets go. latency (s): how old the state is now (0 = unknown):
+        the law schedules its servo on it (controllers/sampling.py), a late state must never
+        destabilise the loop."""
+        state = MeasuredState(q, qd, wrench_T, latency=latency)
         if not (np.isfinite(q).all() and np.isfinite(qd).all()):
             return CycleResult(None, "the measured state is not finite: holding (no command sent)")
         if self.last_time is not None and t <= self.last_time:

@@ -81,14 +81,14 @@ class ArmController(Node):
         self.status = ""
         self.link = DriverLink(self, p.command_interface, p.driver_status_topic, self.on_interface)
 
-        self.command_pub = self.create_publisher(JointState, "/joint_commands", RELIABLE_PUBLISHER)
+        self.command_pub = self.create_publisher(JointState, "joint_commands", RELIABLE_PUBLISHER)
         self.state_pub = self.create_publisher(ControllerState, "~/controller_state", RELIABLE_PUBLISHER)
         self.status_pub = self.create_publisher(DiagnosticStatus, "~/status", LATCHED)
         self.readers = ReadersMatched(self, (self.command_pub, self.state_pub), (self.command_pub,),
                                       p.match_timeout)
         self.waiting_state = None     # the newest state received while readers.ready() was False
         self.answered_stamp = None    # the stamp of the last state answered by a command
-        self.create_subscription(JointState, "/joint_states", self.on_state, RELIABLE)
+        self.create_subscription(JointState, "joint_states", self.on_state, RELIABLE)
         self.wrench_sub = None      # /ft_sensor/wrench, subscribed in the force modes only (it doubles
         self.need_wrench(mode)      # the executor's work per cycle: measured in bench_control)
         self.requests = ControllerRequests(self)
@@ -117,6 +117,15 @@ class ArmController(Node):
         if self.waiting_state is not None and self.readers.ready():
             msg, self.waiting_state = self.waiting_state, None
             self.on_state(msg)
+
+    def state_latency(self, t):
+        """How old the state stamped t is now, on the clock that stamped it (the driver's node
+        clock in real time); 0 (unknown) in lockstep, where stamps are simulated time, and for an
+        age outside [0, 1) s (another clock: no use to the schedule)."""
+        if self.link.lockstep:
+            return 0.0
+        age = self.get_clock().now().nanoseconds * 1e-9 - t
+        return age if 0.0 <= age < 1.0 else 0.0
 
     def on_state(self, msg):
         wall = time.monotonic()
@@ -161,7 +170,7 @@ class ArmController(Node):
             braked = self.link.brake or True
             cause = "" if braked is True else f" ({braked})"
             self.report(DiagnosticStatus.WARN, f"the driver is braked{cause}: holding the measured state")
-        result = self.loop.cycle(t, q, qd, self.wrench_T, braked)
+        result = self.loop.cycle(t, q, qd, self.wrench_T, braked, self.state_latency(t))
         if result.command is None:
             if not result.reason.startswith("stale"):
                 self.report(DiagnosticStatus.WARN, f"holding: {result.reason}")
@@ -271,7 +280,7 @@ class ArmController(Node):
 
     def need_wrench(self, mode):
         if mode in FORCE_MODES and self.wrench_sub is None:
-            self.wrench_sub = self.create_subscription(WrenchStamped, "/ft_sensor/wrench", self.on_wrench,
+            self.wrench_sub = self.create_subscription(WrenchStamped, "ft_sensor/wrench", self.on_wrench,
                                                        RELIABLE)
 
     def on_wrench(self, msg):

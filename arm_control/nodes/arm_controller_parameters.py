@@ -17,7 +17,7 @@ NODE_PARAMETERS = (
     Parameter("command_interface", AUTO, "Field of /joint_commands: the driver's command interface; auto = "
               "the one the driver announces on driver_status_topic", choices=(AUTO,) + COMMAND_INTERFACES,
               read_only=True),
-    Parameter("driver_status_topic", "/sim_driver/status", "The driver's latched status: its command "
+    Parameter("driver_status_topic", "sim_driver/status", "The driver's latched status: its command "
               "interface, time mode and why its brakes are on", read_only=True),
     Parameter("model_mass_scale", 1.0, "Scale of every link mass and inertia in the controller's model "
               "(1 = exact; 1.1 = a 10 % error)", "", 0.1, 10.0, read_only=True),

@@ -70,11 +70,11 @@ class SimDriver(Node):
                           KeyValue(key="lockstep_period", value=f"{self.lockstep_period:g}"),
                           KeyValue(key="joints", value=",".join(self.joint_names))]
 
-        self.state_pub = self.create_publisher(JointStateMsg, "/joint_states", RELIABLE_PUBLISHER)
-        self.wrench_pub = self.create_publisher(WrenchStamped, "/ft_sensor/wrench", RELIABLE_PUBLISHER)
+        self.state_pub = self.create_publisher(JointStateMsg, "joint_states", RELIABLE_PUBLISHER)
+        self.wrench_pub = self.create_publisher(WrenchStamped, "ft_sensor/wrench", RELIABLE_PUBLISHER)
         self.status_pub = self.create_publisher(DiagnosticStatus, "~/status", LATCHED)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10) if self.time_mode == "lockstep" else None
-        self.create_subscription(JointStateMsg, "/joint_commands", self.on_command, RELIABLE)
+        self.create_subscription(JointStateMsg, "joint_commands", self.on_command, RELIABLE)
         self.create_service(Trigger, "~/reset", self.on_reset)
         self.create_service(Trigger, "~/emergency_stop", self.on_emergency_stop)
         self.create_service(Trigger, "~/release", self.on_release)
@@ -248,10 +248,14 @@ class SimDriver(Node):
             # graph): the clock is re-anchored, not counted as time the simulation fell behind.
             self.steps_done += due - limit
             due = limit
+        # The drive watches its speed every physics step, as a real one does every servo cycle: a
+        # batch of up to MAX_CATCH_UP checked only at its end let a runaway reach 600+ rad/s.
+        effort = self.sim.command_interface == "effort"
         for _ in range(due):
             self.sim.step(self.dt)
+            if effort and not self.sim.braked:
+                self.check_overspeed()
         self.steps_done += due
-        self.check_overspeed()
         self.publish_state()
 
     def repeat_state(self):

@@ -8,8 +8,8 @@ stamped with the joint state's stamp), as robot_state_publisher does. Once at st
 the URDF the robot came from, or ``RobotModel.to_urdf()`` of a robot YAML file.
 Serves /compute_fk. Every name but /tf and /tf_static is relative (the node's namespace moves it);
 ``frame_prefix`` prefixes the frame ids of /tf, /tf_static and the topics' headers, as
-robot_state_publisher's does (the services speak the model's own frame names). A joint state with unknown or missing joints, NaN or wrong lengths gets a
-throttled warning and no output.
+robot_state_publisher's does (the services speak the model's own frame names). A joint state
+with unknown or missing joints, NaN or wrong lengths gets a throttled warning and no output.
 """
 import numpy as np
 from arm_interfaces.msg import ErrorCode

@@ -268,4 +268,4 @@ def subscribe_joint_states(node, model, on_state):
             return
         on_state(msg, q, qd)
 
-    return node.create_subscription(JointState, "/joint_states", callback, RELIABLE)
+    return node.create_subscription(JointState, "joint_states", callback, RELIABLE)
