@@ -1,6 +1,8 @@
 """arm_controller against faults of its driver (issue 22), real processes: a far-future stamp,
 a time base that goes back, the driver killed and restarted. Nothing hangs: the running goal is
 aborted with a clear code, the status says what happened, the loop recovers by itself."""
+import time
+
 import numpy as np
 from closed_loop_rig import PUMA, Q0, STATUS_QOS, Rig, duration
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -52,11 +54,14 @@ def test_a_time_base_that_goes_back_is_taken_after_the_state_timeout(ros, robot_
     states.publish(joint_state(FUTURE_NS))
     ros.spin_until(lambda: commands, 20.0, "the command for the first state")
     t = 1_000_000_000
+    # Bounded by the wall clock, not by a count of states: the refusals must last state_timeout
+    # (1 s) of wall time, which a quiet machine's loop covers in far fewer states than a busy one's.
+    deadline = time.monotonic() + 30.0
     while not any(stamp_ns(c) < FUTURE_NS for c in commands):
         states.publish(joint_state(t, commands[-1].effort))
         t += 2_000_000
         ros.executor.spin_once(timeout_sec=0.02)
-        assert t < 1_000_000_000 + 2_000_000 * 2_000, "no command for the new time base"
+        assert time.monotonic() < deadline, "no command for the new time base within 30 s"
     assert "stale /joint_states" in proc.log()
     first = next(c for c in commands if stamp_ns(c) < FUTURE_NS)
     assert 1_000_000_000 <= stamp_ns(first) < t

@@ -16,12 +16,34 @@ from arm_kinematics.nodes.ros_common import RELIABLE
 NODES = "sim_driver,fk_publisher,arm_controller"
 SHARED = {"/tf", "/tf_static", "/parameter_events", "/rosout"}
 GOAL = [0.3, -0.2, 0.25]          # planar_3r, rad
-TEST_NODE = "/arm_test_client"    # ros_harness' own node: its names are the test's, not a suite's
 
 
 def start_suite(ros, robot_path, side):
     return ros.start("arm_bringup", args=["--nodes", NODES, "--robot", robot_path("planar_3r"),
                                           "--namespace", side, "--frame-prefix", f"{side}/"])
+
+
+def outside_names(ros):
+    """{node: [names]} of each suite node's publishers, subscriptions and services that lie
+    outside its own namespace (and are not the shared /tf, /tf_static, ...). Asked per node: the
+    graph of the domain may still list endpoints of an earlier test's nodes for a while."""
+    node = ros.node
+
+    def suite_nodes():
+        return [(name, ns) for name, ns in node.get_node_names_and_namespaces() if ns in ("/left", "/right")]
+    ros.spin_until(lambda: len(suite_nodes()) == 2 * len(NODES.split(",")), 30.0,
+                   "every node of both suites on the graph")
+    suites = suite_nodes()
+    outside = {}
+    for name, ns in suites:
+        names = [n for query in (node.get_publisher_names_and_types_by_node,
+                                 node.get_subscriber_names_and_types_by_node,
+                                 node.get_service_names_and_types_by_node)
+                 for n, _ in query(name, ns)]
+        wrong = sorted(n for n in names if not n.startswith(ns + "/") and n not in SHARED)
+        if wrong:
+            outside[f"{ns}/{name}"] = wrong
+    return outside
 
 
 class Watch:
@@ -52,11 +74,7 @@ def test_two_suites_in_two_namespaces_share_only_tf_and_a_goal_moves_one_arm(ros
 
     action = ActionClient(ros.node, FollowJointTrajectory, "/left/arm_controller/follow_joint_trajectory")
     ros.spin_until(lambda: action.server_is_ready(), 30.0, "the left controller's action server")
-    names = [n for n, _ in ros.node.get_topic_names_and_types()] + \
-            [n for n, _ in ros.node.get_service_names_and_types()]
-    outside = sorted(n for n in names if not n.startswith(("/left/", "/right/", TEST_NODE + "/"))
-                     and n not in SHARED)
-    assert not outside, f"names outside the two namespaces: {outside}"
+    assert not outside_names(ros), "names of a suite outside its namespace"
 
     right_before = list(watch.states["right"][-1].position)
     point = JointTrajectoryPoint(positions=GOAL, time_from_start=Duration(sec=1))
