@@ -56,13 +56,15 @@ def seconds(msg):
 @pytest.mark.parametrize("interface", ["position", "velocity", "effort"])
 def test_lockstep_follows_a_goal_with_every_command_interface(ros, interface):
     loop = Loop(ros, interface)
-    # Stamped 0.5 s ahead of the last state seen (this test's view lags the lockstep loop under
-    # load): the move then ends at a simulated time known here, and its end is read at that stamp.
-    start = seconds(loop.states[-1]) + 0.5
-    result, wall = loop.goal(start=start)
+    # Stamped 0 = "start now": a lockstep loop runs as fast as the machine lets it, so any margin
+    # ahead of the last state this test saw (its view lags) may already be past when the goal
+    # arrives (0.5 s ahead was, on a fast run: OLD_HEADER_TIMESTAMP). The end is read in the states
+    # that follow the result: 0.1 s of simulated time after the last one seen then.
+    result, wall = loop.goal(start=0.0)
     assert result.error_code == SUCCESSFUL, result.error_string
     assert wall < 60.0
-    ros.spin_until(lambda: seconds(loop.states[-1]) >= start + MOVE + 0.1, 30.0, "0.1 s after the move")
+    after = seconds(loop.states[-1]) + 0.1
+    ros.spin_until(lambda: seconds(loop.states[-1]) >= after, 30.0, "0.1 s after the move")
     error = np.abs(np.array(loop.states[-1].position) - TARGET).max()
     print(f"\n{interface}: SUCCESSFUL in {wall:.2f} s wall, final error {error:.2e} rad")
     assert error < 0.01

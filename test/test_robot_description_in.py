@@ -16,10 +16,13 @@ from arm_kinematics.robot_files import load_robot_source
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-# What each node offers once it has loaded its robot (nodes not listed: alive is enough).
+# What each node offers once it has loaded its robot. Every node is waited for: one stopped while
+# still starting exits 128 + SIGINT ("the node did not run"), which the teardown rightly fails.
 OFFERS = {"sim_driver": ("topic", "/joint_states"), "fk_publisher": ("topic", "/tf"),
+          "robot_markers": ("topic", "/robot_markers"),
           "ik_server": ("service", "/compute_ik"), "dynamics_server": ("service", "/compute_dynamics"),
-          "trajectory_server": ("service", "/plan_trajectory")}
+          "trajectory_server": ("service", "/plan_trajectory"),
+          "arm_controller": ("service", "/arm_controller/set_mode")}
 CASES = {   # robot_description text, extra parameters
     "ur5.urdf": ((ROBOTS / "ur5.urdf").read_text(), {"tip_link": "tool0"}),
     "rrp_arm.urdf.xacro": ((ROBOTS / "rrp_arm.urdf.xacro").read_text(),
