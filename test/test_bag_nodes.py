@@ -225,6 +225,10 @@ def test_player_pause_step_resume(ros, tmp_path):
     player = ros.start("bag_player", {"bag": str(bag), "start_paused": True, "topics": ["/joint_states"]})
     ros.spin_until(lambda: ros.node.count_publishers("/joint_states") > 0, 30, "the player's publisher")
     step = ros.node.create_client(Trigger, "/bag_player/step")
+    # ~/step is not idempotent (no resend), and rmw_fastrtps may drop a response sent before the
+    # client's reader matched: an idempotent call first (pause while paused), re-sent until
+    # answered, proves the answer path before the steps.
+    assert ros.call(ros.node.create_client(Trigger, "/bag_player/pause"), Trigger.Request()).success
     for _ in range(3):
         assert ros.call(step, Trigger.Request(), timeout=30, resend_after=30).success
     spin_for(ros, 1.0)

@@ -16,19 +16,25 @@ from arm_kinematics.robot_files import load_robot_source
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-# What each node offers once it has loaded its robot. Every node is waited for: one stopped while
-# still starting exits 128 + SIGINT ("the node did not run"), which the teardown rightly fails.
+# What each node offers once it has loaded its robot (nodes not listed: see below).
 OFFERS = {"sim_driver": ("topic", "/joint_states"), "fk_publisher": ("topic", "/tf"),
-          "robot_markers": ("topic", "/robot_markers"),
           "ik_server": ("service", "/compute_ik"), "dynamics_server": ("service", "/compute_dynamics"),
-          "trajectory_server": ("service", "/plan_trajectory"),
-          "arm_controller": ("service", "/arm_controller/set_mode")}
+          "trajectory_server": ("service", "/plan_trajectory")}
 CASES = {   # robot_description text, extra parameters
     "ur5.urdf": ((ROBOTS / "ur5.urdf").read_text(), {"tip_link": "tool0"}),
     "rrp_arm.urdf.xacro": ((ROBOTS / "rrp_arm.urdf.xacro").read_text(),
                            {"xacro_arguments": "tool_length:=0.2",
                             "joint_limits": str(ROBOTS.parent / "joint_limits" / "rrp_arm.yaml")}),
 }
+
+
+NODE_NAMES = {"fk_publisher": "forward_kinematics", "ik_server": "inverse_kinematics",
+              "dynamics_server": "dynamics", "trajectory_server": "trajectory_planner"}
+
+
+def node_name(proc):
+    """The ROS node name an executable runs (its log lines carry it)."""
+    return NODE_NAMES.get(proc.name, proc.name)
 
 
 def offered(ros, kind, name):
@@ -52,6 +58,12 @@ def test_every_node_runs_on_a_robot_description_string(ros, tmp_path, case):
     for name, (kind, interface) in OFFERS.items():
         ros.spin_until(lambda kind=kind, interface=interface: offered(ros, kind, interface), 60.0,
                        f"{name}'s {interface}")
+    # Every node up, read from its own log (each ends its start-up with "<robot>: ..."; the graph
+    # of the domain may still list an earlier case's names): one stopped while still starting
+    # exits 128 + SIGINT ("the node did not run"), which the teardown rightly fails.
+    for p in ros.processes:
+        ros.spin_until(lambda p=p: f"] [{node_name(p)}]: {model.name}: " in p.log(), 60.0,
+                       f"{p.name} to finish its start-up")
     # The nodes run the robot of the string: FK of a joint state matches the model's.
     q = np.linspace(0.1, 0.3, model.n)
     client = ros.node.create_client(ComputeFK, "/compute_fk")
