@@ -250,11 +250,9 @@ class SimDriver(Node):
             due = limit
         # The drive watches its speed every physics step, as a real one does every servo cycle: a
         # batch of up to MAX_CATCH_UP checked only at its end let a runaway reach 600+ rad/s.
-        effort = self.sim.command_interface == "effort"
         for _ in range(due):
             self.sim.step(self.dt)
-            if effort and not self.sim.braked:
-                self.check_overspeed()
+            self.check_overspeed()
         self.steps_done += due
         self.publish_state()
 
