@@ -71,9 +71,20 @@ def test_bringup_exits_non_zero_when_a_node_dies(ros, robot_path):
 
 def test_recorder_stop_service_ends_the_bringup_cleanly_with_exit_0(ros, robot_path, tmp_path):
     from bag_helpers import read_with_rosbags
+    from diagnostic_msgs.msg import DiagnosticStatus
     from std_srvs.srv import Trigger
+
+    from arm_kinematics.nodes.ros_common import LATCHED
     proc = start_bringup(ros, robot_path, "--record", str(tmp_path / "run"))
-    ros.spin_until(lambda: "recording /joint_states" in proc.log(), 60.0, "the recorder to subscribe")
+    status = []
+    ros.node.create_subscription(DiagnosticStatus, "/bag_recorder/status", status.append, LATCHED)
+
+    def recorded_states():
+        values = {kv.key: kv.value for kv in status[-1].values} if status else {}
+        return int(values.get("/joint_states", 0))
+    # Stopped once a state is in the bag (the recorder's own count), not once it has subscribed: a
+    # stop right after the subscription came before the first state had matched (1 message kept).
+    ros.spin_until(lambda: recorded_states() > 0, 60.0, "the recorder to record a joint state")
     response = ros.call(ros.node.create_client(Trigger, "/bag_recorder/stop"), Trigger.Request())
     assert response.success
     assert proc.popen.wait(timeout=30) == 0, proc.log()
