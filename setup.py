@@ -17,7 +17,7 @@ NODES = {
     "arm_controller": "arm_control.nodes.arm_controller:main",
     "robot_markers": "arm_kinematics.nodes.robot_markers:main",
     "arm_bringup": "arm_control.bringup:main",
-    "arm-suite": "arm_control.nodes.cli.main:main",
+    "arm-suite": "arm_control.cli.main:main",
     "bag_recorder": "arm_control.nodes.bag_recorder:main",
     "bag_player": "arm_control.nodes.bag_player:main",
     "arm-bag": "arm_control.bag.cli:main",
@@ -36,7 +36,7 @@ NATIVE_KERNELS = [
 setup(
     name=PACKAGE,
     version="0.1.0",
-    packages=find_packages(include=["arm_kinematics*", "arm_dynamics*", "arm_control*"]),
+    packages=find_packages(include=["arm_ros*", "arm_kinematics*", "arm_dynamics*", "arm_control*"]),
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),

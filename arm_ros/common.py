@@ -15,15 +15,16 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+from arm_kinematics.robot_files import DEFAULT_ROBOT, load_robot_source
+
 # run_node and the --help helpers live in node_runner; every node imports them from here.
-from arm_kinematics.nodes.node_runner import (  # noqa: F401
+from arm_ros.node_runner import (  # noqa: F401
     RCLPY_OWN_PARAMETERS,
     check_declared,
     print_node_help,
     run_node,
     wants_help,
 )
-from arm_kinematics.robot_files import DEFAULT_ROBOT, load_robot_source
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ import os
 import signal
 import sys
 
-from arm_kinematics.nodes.executor import make_executor, spin
+from arm_ros.executor import make_executor, spin
 
 RCLPY_OWN_PARAMETERS = {"use_sim_time", "start_type_description_service"}   # every rclpy node has them
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -40,7 +40,7 @@ def print_help(node_class, parameters, argv):
     try:
         if parameters is None:
             print(f"usage: {executable} [--ros-args ...]\n(no parameter table: this node does not "
-                  "list its parameters; see arm_kinematics/nodes/ros_common.py, Parameter)")
+                  "list its parameters; see arm_ros/common.py, Parameter)")
         else:
             print_node_help(node_class, parameters, executable)
         sys.stdout.flush()

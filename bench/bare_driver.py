@@ -8,7 +8,7 @@ arrives; the last one is repeated every 0.1 s while nobody answers (start-up).
 """
 from sensor_msgs.msg import JointState
 
-from arm_kinematics.nodes.ros_common import (
+from arm_ros.common import (
     RELIABLE,
     RELIABLE_PUBLISHER,
     Parameter,

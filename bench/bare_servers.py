@@ -4,7 +4,7 @@ answer the default response, on the executor ARM_EXECUTOR names (as the real ser
 
     python -m bench.bare_servers
 """
-from arm_kinematics.nodes.ros_common import run_node
+from arm_ros.common import run_node
 
 SERVICES = ("compute_fk", "compute_ik", "compute_dynamics", "plan_trajectory")
 

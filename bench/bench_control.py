@@ -55,7 +55,7 @@ class Probe:
     def __init__(self, graph):
         from sensor_msgs.msg import JointState
 
-        from arm_kinematics.nodes.ros_common import RELIABLE
+        from arm_ros.common import RELIABLE
         self.graph, self.states, self.commands = graph, {}, {}
         graph.node.create_subscription(JointState, "/joint_states", lambda m: self.states.setdefault(
             (m.header.stamp.sec, m.header.stamp.nanosec), time.perf_counter()), RELIABLE)

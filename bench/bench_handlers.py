@@ -36,9 +36,9 @@ def run():
     from arm_dynamics import inverse_dynamics
     from arm_dynamics.nodes.dynamics_server import Dynamics
     from arm_kinematics.ik import solve_ik
-    from arm_kinematics.nodes.conversions import pose_from_transform
     from arm_kinematics.nodes.fk_publisher import ForwardKinematics
     from arm_kinematics.nodes.ik_server import InverseKinematics
+    from arm_ros.conversions import pose_from_transform
 
     rclpy.init(args=["--ros-args", "-p", "robot:=config/robots/puma560.yaml"])
     try:

@@ -108,8 +108,8 @@ def run():
     from trajectory_msgs.msg import JointTrajectoryPoint
 
     from arm_kinematics import RobotModel
-    from arm_kinematics.nodes.conversions import pose_from_transform
-    from arm_kinematics.nodes.executor import executor_kind
+    from arm_ros.conversions import pose_from_transform
+    from arm_ros.executor import executor_kind
 
     robot = str(pathlib.Path(__file__).resolve().parent.parent / "config" / "robots" / "puma560.yaml")
     model = RobotModel.from_yaml(robot)

@@ -6,7 +6,7 @@
 """
 from sensor_msgs.msg import JointState
 
-from arm_kinematics.nodes.ros_common import RELIABLE, run_node
+from arm_ros.common import RELIABLE, run_node
 
 
 def _node_class():

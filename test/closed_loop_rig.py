@@ -16,7 +16,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_control.nodes.trajectory_action import FollowJointTrajectory
+from arm_control.ros.trajectory_action import FollowJointTrajectory
 
 PUMA = str(ROBOTS / "puma560.yaml")
 LOCKSTEP = 0.002                      # s of simulated time per control cycle (500 Hz)

@@ -10,7 +10,7 @@ from rclpy.node import Node
 from std_msgs.msg import Int64
 from std_srvs.srv import Trigger
 
-from arm_kinematics.nodes.ros_common import Parameter, declare_parameters, run_node
+from arm_ros.common import Parameter, declare_parameters, run_node
 
 PARAMETERS = (Parameter("rate", 50.0, "Rate of ~/ticks", "Hz", 1.0, 1000.0),
               Parameter("message_info", False, "Also read ~/ticks with a MessageInfo callback"))

@@ -14,7 +14,7 @@ import time
 
 import rclpy
 
-from arm_kinematics.nodes.executor import make_executor
+from arm_ros.executor import make_executor
 
 VENV_BIN = os.path.dirname(sys.executable)
 

@@ -24,8 +24,8 @@ named in it, with the inputs it sent to the real running node processes, what ea
 input is expected to get, what it got, and the slowest answer of the class (wall time on the
 test machine, which may be loaded: a bound, not a benchmark). Inputs are drawn by hypothesis,
 derandomized: every run sends the same ones. Regenerate with
-`python -m pytest test/test_fuzz_kinematics.py test/test_fuzz_dynamics_planning.py
-test/test_fuzz_parameters.py`.
+`python -m pytest test/robustness/test_fuzz_kinematics.py test/robustness/test_fuzz_dynamics_planning.py
+test/robustness/test_fuzz_parameters.py`.
 """
 
 

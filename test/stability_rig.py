@@ -19,7 +19,7 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from arm_control.nodes.sim_driver import LATCHED
-from arm_control.nodes.trajectory_action import FollowJointTrajectory
+from arm_control.ros.trajectory_action import FollowJointTrajectory
 
 THIRD_PARTY = Path(__file__).parent / "data" / "third_party"
 ROBOTS_DIR = Path(__file__).parents[1] / "config" / "robots"

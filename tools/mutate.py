@@ -30,6 +30,8 @@ import time
 from collections import Counter, defaultdict
 from pathlib import Path
 
+from test_files import test_file
+
 ROOT = Path(__file__).resolve().parent.parent
 VENV_PYTHON = ROOT / ".venv-mutate" / "bin" / "python"
 MUTMUT = ROOT / ".venv-mutate" / "bin" / "mutmut"
@@ -91,7 +93,7 @@ def write_scratch(target, only_file):
     # No doctests: mutmut copies each function once per mutant, docstring and all, so the
     # mutated files hold hundreds of copies of every doctest (all testing the trampoline).
     del doctests
-    selection = [f"test/{t}.py" for t in tests]
+    selection = [test_file(t) for t in tests]
     other = [p for p in PACKAGES + ["config"] if not source.startswith(p)]
     if source.startswith("arm_control/"):
         # arm_control is copied whole except the mutated part (mutmut copies that itself).
@@ -143,7 +145,7 @@ def recheck(work, target, max_children, match="", sample=0, tests=(), statuses=(
             and done.get(n) != "killed" and (chosen or n not in done)
             and any(m in n for m in match.split(","))]
     for t in chosen:
-        shutil.copy(ROOT / "test" / f"{t}.py", work / "mutants" / "test" / f"{t}.py")
+        shutil.copy(ROOT / test_file(t), work / "mutants" / test_file(t))
     if sample and sample < len(todo):
         todo = sorted(random.Random(14).sample(todo, sample))
     where = "in one process" if in_process and chosen else "in fresh processes"
@@ -153,11 +155,11 @@ def recheck(work, target, max_children, match="", sample=0, tests=(), statuses=(
         path = _file_of(name)
         stem = Path(path).stem
         # the test files named after the module or naming it as a word (planner, not ruckig_planner)
-        own = [f"test/{t}.py" for t in tests
-               if stem in t or re.search(rf"\b{stem}\b", (ROOT / "test" / f"{t}.py").read_text())]
-        own = own or [f"test/{t}.py" for t in tests]
+        own = [test_file(t) for t in tests
+               if stem in t or re.search(rf"\b{stem}\b", (ROOT / test_file(t)).read_text())]
+        own = own or [test_file(t) for t in tests]
         if chosen:
-            own = [f"test/{t}.py" for t in chosen]
+            own = [test_file(t) for t in chosen]
         env = dict(os.environ, MUTANT_UNDER_TEST=name, PYTHONDONTWRITEBYTECODE="1", OMP_NUM_THREADS="1")
         cmd = [str(VENV_PYTHON), "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "--rootdir=.",
                "-o", "addopts=", *own]

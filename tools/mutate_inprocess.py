@@ -22,6 +22,8 @@ import sys
 from contextlib import redirect_stderr, redirect_stdout
 from pathlib import Path
 
+from test_files import test_file
+
 BASELINE_EVERY = 20
 TIMEOUT_S = 120
 
@@ -52,7 +54,7 @@ def run_tests(pytest, tests, mutant):
 def main(work, names_path, test_stems, out_path):
     work, out_path = Path(work).resolve(), Path(out_path).resolve()
     names = json.loads(Path(names_path).read_text())
-    tests = [f"test/{t}.py" for t in test_stems.split(",")]
+    tests = [test_file(t) for t in test_stems.split(",")]
     done = json.loads(out_path.read_text()) if out_path.exists() else {}
     os.chdir(work / "mutants")
     sys.path.insert(0, str(work / "mutants"))

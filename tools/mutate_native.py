@@ -28,6 +28,8 @@ import time
 from collections import Counter, defaultdict
 from pathlib import Path
 
+from test_files import test_file
+
 ROOT = Path(__file__).resolve().parent.parent
 PYTHON = ROOT / ".venv-mutate" / "bin" / "python"   # numpy, pinocchio, pytest; no arm_suite installed
 WORK = ROOT / "build" / "mutate" / "native"
@@ -221,7 +223,7 @@ def build(name, flags, suffix, into):
 
 
 def run_tests(name, timeout, only=()):
-    tests = [f"test/{t}.py" for t in (only or TESTS[name]) if (SCRATCH / "test" / f"{t}.py").exists()]
+    tests = [test_file(t) for t in (only or TESTS[name]) if (SCRATCH / test_file(t)).exists()]
     cmd = ["nice", "-n", "19", str(PYTHON), "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
            "--rootdir=.", "-o", "addopts=", *tests]
     env = {"PATH": "/usr/bin:/bin", "PYTHONDONTWRITEBYTECODE": "1", "OMP_NUM_THREADS": "1",

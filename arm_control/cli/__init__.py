@@ -3,6 +3,6 @@
 Every module of this package that defines ``add_arguments(parser)`` and ``run(args)`` is a
 subcommand named after the module (``fk.py`` -> ``arm-suite fk``); its docstring's first line is
 the one-line help, the rest (with an ``EXAMPLES`` string) the long help. ``run`` returns a
-:class:`~arm_control.nodes.cli.common.Result` (JSON-able data and the text for people) or raises
-:class:`~arm_control.nodes.cli.common.CliError`. Adding a command is adding one module.
+:class:`~arm_control.cli.common.Result` (JSON-able data and the text for people) or raises
+:class:`~arm_control.cli.common.CliError`. Adding a command is adding one module.
 """

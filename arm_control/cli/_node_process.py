@@ -8,7 +8,7 @@ import signal
 import subprocess
 import sys
 
-from arm_control.nodes.cli.common import UNAVAILABLE, CliError, Result
+from arm_control.cli.common import UNAVAILABLE, CliError, Result
 
 
 def parameter_text(value):

@@ -10,7 +10,7 @@ import os
 import time
 from contextlib import contextmanager
 
-from arm_control.nodes.cli.common import UNAVAILABLE, USAGE, CliError
+from arm_control.cli.common import UNAVAILABLE, USAGE, CliError
 
 # /robot_description's QoS (robot_state_publisher's): a late reader still gets the one message.
 DESCRIPTION_TOPIC = "robot_description"
@@ -128,7 +128,7 @@ class Session:
         from sensor_msgs.msg import JointState
         from std_msgs.msg import String
 
-        from arm_kinematics.nodes.ros_common import LATCHED
+        from arm_ros.common import LATCHED
         received, states = [], []
         self.node.create_subscription(String, DESCRIPTION_TOPIC, lambda m: received.append(m.data), LATCHED)
         # Only to say what is there when robot_description is not: a driver without fk_publisher.
@@ -176,7 +176,7 @@ def call_with_state(args, srv_type, service, request, executable, words, option,
     names from the suite's robot; CliError (exit 1) unless the answer is SUCCESS."""
     from sensor_msgs.msg import JointState
 
-    from arm_control.nodes.cli.common import check_answer, joint_values, joint_words
+    from arm_control.cli.common import check_answer, joint_values, joint_words
     if words:
         joint_words(words, option)     # a typo fails before any wait
     with session(args) as suite:
@@ -191,7 +191,7 @@ def call_with_state(args, srv_type, service, request, executable, words, option,
 @contextmanager
 def session(args, timeout=None):
     """A Session in args.namespace (the CLI's own rclpy context), shut down on exit."""
-    from arm_control.nodes.cli.common import cli_node
+    from arm_control.cli.common import cli_node
     namespace = getattr(args, "namespace", "/") or "/"
     with cli_node(namespace) as (node, executor):
         yield Session(node, executor, namespace, args.timeout if timeout is None else timeout, args)

@@ -9,7 +9,7 @@ import contextlib
 import io
 import json
 
-from arm_control.nodes.cli.common import CliError, Result
+from arm_control.cli.common import CliError, Result
 
 EXAMPLES = """\
   arm-suite bag info run1

@@ -6,7 +6,7 @@ the loader's message, which names the file, the key and the problem.
 """
 import inspect
 
-from arm_control.nodes.cli.common import USAGE, CliError, Result
+from arm_control.cli.common import USAGE, CliError, Result
 
 EXAMPLES = """\
   arm-suite check config/robots/puma560.yaml

@@ -136,7 +136,7 @@ def call_service(srv_type, service, request, timeout, executable, resend_after=3
     A service whose answer depends on what it did before (set_mode's previous mode) is called
     with resend_after=None and `settle` s of spinning after discovery, so the reader matches.
     """
-    from arm_control.nodes.cli._suite import Session
+    from arm_control.cli._suite import Session
     with cli_node(namespace) as (node, executor):
         return Session(node, executor, namespace, timeout).call(srv_type, service, request, executable,
                                                                 resend_after, settle)

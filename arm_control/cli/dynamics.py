@@ -4,8 +4,8 @@ inverse (default): tau = M(q) qdd + V(q, qd) + G(q) + J^T F_tool; forward when -
 given: qdd from tau. Values are in the robot's joint order. --terms adds M(q), V and G.
 ros2 CLI equivalent: ros2 service call /compute_dynamics arm_interfaces/srv/ComputeDynamics "{...}"
 """
-from arm_control.nodes.cli._suite import session
-from arm_control.nodes.cli.common import (
+from arm_control.cli._suite import session
+from arm_control.cli.common import (
     Result,
     add_timeout_argument,
     check_answer,
@@ -38,7 +38,7 @@ def add_arguments(parser):
 def run(args):
     from arm_interfaces.srv import ComputeDynamics
 
-    from arm_kinematics.nodes.conversions import wrench_from_vector
+    from arm_ros.conversions import wrench_from_vector
 
     forward = bool(args.effort)
     request = ComputeDynamics.Request(position=args.q, velocity=args.qd, acceleration=args.qdd,

@@ -5,8 +5,8 @@ The driver's ~/status (diagnostic_msgs/DiagnosticStatus) says which state it is 
 ros2 CLI equivalent: ros2 service call /sim_driver/emergency_stop std_srvs/srv/Trigger
                      ros2 service call /sim_driver/release std_srvs/srv/Trigger
 """
-from arm_control.nodes.cli._suite import session
-from arm_control.nodes.cli.common import FAILED, CliError, Result, add_timeout_argument
+from arm_control.cli._suite import session
+from arm_control.cli.common import FAILED, CliError, Result, add_timeout_argument
 
 EXAMPLES = """\
   arm-suite estop                 # brake and latch now

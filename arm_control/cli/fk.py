@@ -5,8 +5,8 @@ position (m), quaternion (x, y, z, w) as on the ROS wire, and URDF roll-pitch-ya
 R = Rz(yaw) Ry(pitch) Rx(roll)).
 ros2 CLI equivalent: ros2 service call /compute_fk arm_interfaces/srv/ComputeFK "{...}"
 """
-from arm_control.nodes.cli._suite import call_with_state
-from arm_control.nodes.cli.common import (
+from arm_control.cli._suite import call_with_state
+from arm_control.cli.common import (
     Result,
     add_robot_argument,
     add_timeout_argument,
@@ -37,8 +37,8 @@ def add_arguments(parser):
 def run(args):
     from arm_interfaces.srv import ComputeFK
 
-    from arm_kinematics.nodes.conversions import transform_from_pose
     from arm_kinematics.rotations import fixed_xyz_from_matrix
+    from arm_ros.conversions import transform_from_pose
 
     request = ComputeFK.Request(fk_link_names=args.frame or [], frame_id=args.in_frame,
                                 compute_jacobian=args.jacobian)

@@ -4,8 +4,8 @@ The goal is --xyz (m) with --rpy (rad, URDF roll-pitch-yaw: R = Rz(yaw) Ry(pitch
 --quat-xyzw (the ROS order). The seed defaults to the server's latest /joint_states.
 ros2 CLI equivalent: ros2 service call /compute_ik arm_interfaces/srv/ComputeIK "{target: ...}"
 """
-from arm_control.nodes.cli._suite import call_with_state
-from arm_control.nodes.cli.common import (
+from arm_control.cli._suite import call_with_state
+from arm_control.cli.common import (
     USAGE,
     CliError,
     Result,
@@ -46,8 +46,8 @@ def run(args):
     from arm_interfaces.srv import ComputeIK
     from geometry_msgs.msg import PoseStamped
 
-    from arm_kinematics.nodes.conversions import pose_from_transform
     from arm_kinematics.transforms import transform_from_xyz_rpy
+    from arm_ros.conversions import pose_from_transform
 
     if args.solve_timeout < 0:
         raise CliError("--solve-timeout: must be >= 0", USAGE)

@@ -8,9 +8,9 @@ import pkgutil
 import re
 import sys
 
-from arm_control.nodes import cli
-from arm_control.nodes.cli._suite import normalize_namespace
-from arm_control.nodes.cli.common import USAGE, CliError
+from arm_control import cli
+from arm_control.cli._suite import normalize_namespace
+from arm_control.cli.common import USAGE, CliError
 
 DESCRIPTION = """\
 Command-line client of the arm_suite nodes (no ros2 CLI needed). Each command is a thin client

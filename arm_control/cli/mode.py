@@ -7,8 +7,8 @@ force-controlled axes x y z rx ry rz of the constraint frame --frame (default th
 ros2 CLI equivalent: ros2 service call /arm_controller/set_mode arm_interfaces/srv/SetControlMode
                      "{mode: hybrid, force_selection: [0, 0, 1, 0, 0, 0], constraint_frame: tool}"
 """
-from arm_control.nodes.cli._suite import session
-from arm_control.nodes.cli.common import (
+from arm_control.cli._suite import session
+from arm_control.cli.common import (
     USAGE,
     CliError,
     Result,

@@ -12,8 +12,8 @@ ros2 CLI equivalent: ros2 action send_goal /arm_controller/follow_joint_trajecto
 """
 import time
 
-from arm_control.nodes.cli._suite import session
-from arm_control.nodes.cli.common import (
+from arm_control.cli._suite import session
+from arm_control.cli.common import (
     FAILED,
     USAGE,
     CliError,

@@ -9,8 +9,8 @@ Existing files are kept unless --force. arm_kinematics/moveit_config.py writes t
 """
 import pathlib
 
-from arm_control.nodes.cli._suite import DESCRIPTION_TOPIC, session
-from arm_control.nodes.cli.common import FAILED, USAGE, CliError, Result, add_timeout_argument
+from arm_control.cli._suite import DESCRIPTION_TOPIC, session
+from arm_control.cli.common import FAILED, USAGE, CliError, Result, add_timeout_argument
 
 EXAMPLES = """\
   arm-suite moveit-config config/robots/panda.yaml --output panda_moveit/config

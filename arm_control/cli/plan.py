@@ -5,8 +5,8 @@ waypoints are --to (repeatable, joint order or NAME=VALUE); Cartesian waypoints 
 --method cartesian_line are --pose X Y Z QX QY QZ QW (repeatable, base frame {B}).
 ros2 CLI equivalent: ros2 service call /plan_trajectory arm_interfaces/srv/PlanTrajectory "{...}"
 """
-from arm_control.nodes.cli._suite import session
-from arm_control.nodes.cli.common import (
+from arm_control.cli._suite import session
+from arm_control.cli.common import (
     USAGE,
     CliError,
     Result,

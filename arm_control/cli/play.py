@@ -5,8 +5,8 @@ end (until Ctrl-C). SIGINT and SIGTERM are forwarded; bag_player's exit code is 
 The player's other parameters (topics, remap, clock, start_offset): `bag_player --help`.
 ros2 CLI equivalent: ros2 bag play BAG [--rate R] [--loop] [--delay S]
 """
-from arm_control.nodes.cli._node_process import run_node
-from arm_control.nodes.cli.common import USAGE, CliError
+from arm_control.cli._node_process import run_node
+from arm_control.cli.common import USAGE, CliError
 
 EXAMPLES = """\
   arm-suite play run1

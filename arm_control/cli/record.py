@@ -6,7 +6,7 @@ reads it. The recorder's other parameters: `bag_recorder --help`.
 ros2 CLI equivalent: ros2 bag record -s mcap -o OUTPUT [TOPIC ...]   (or -a)
 """
 from arm_control.bag.writer import COMPRESSION  # pure (no rclpy): the recorder's own choices
-from arm_control.nodes.cli._node_process import run_node
+from arm_control.cli._node_process import run_node
 
 EXAMPLES = """\
   arm-suite record run1                                    # every topic, until Ctrl-C

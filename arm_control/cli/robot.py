@@ -8,9 +8,9 @@ has no acceleration or jerk limits: those shown are the loader's defaults (a not
 unless the nodes were given a joint_limits file, which robot_description does not carry.
 ros2 CLI equivalent: ros2 topic echo --once --qos-durability transient_local /robot_description
 """
-from arm_control.nodes.cli._suite import DESCRIPTION_TOPIC, session
-from arm_control.nodes.cli.check import describe
-from arm_control.nodes.cli.common import Result, add_timeout_argument
+from arm_control.cli._suite import DESCRIPTION_TOPIC, session
+from arm_control.cli.check import describe
+from arm_control.cli.common import Result, add_timeout_argument
 
 EXAMPLES = """\
   arm-suite robot                                  # the suite in the root namespace

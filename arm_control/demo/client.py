@@ -19,8 +19,8 @@ from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from arm_control.nodes.demo_data import CONTROLLER, TOPICS, Recording, nanoseconds, seconds
-from arm_kinematics.nodes.ros_common import RELIABLE
+from arm_control.demo.data import CONTROLLER, TOPICS, Recording, nanoseconds, seconds
+from arm_ros.common import RELIABLE
 
 # The topics whose every message the demo counts, to compare with what the bag holds.
 COUNTED = tuple(TOPICS)
@@ -175,7 +175,7 @@ class DemoClient(Recording):
         return result.result().result, t_start, self.now
 
     def publish_pose_target(self, T_B_T):
-        from arm_kinematics.nodes.conversions import pose_from_transform
+        from arm_ros.conversions import pose_from_transform
         self.wait_for_subscriber(self.cartesian_target)
         msg = PoseStamped(pose=pose_from_transform(T_B_T))
         self.cartesian_target.publish(msg)

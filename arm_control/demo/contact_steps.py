@@ -6,8 +6,8 @@ of /joint_states, turned into {B} with the measured pose, and projected on the p
 the push of the tool into the material (N)."""
 import numpy as np
 
-from arm_control.demo_report import Series
-from arm_control.demo_script import (
+from arm_control.demo.report import Series
+from arm_control.demo.script import (
     COMPLIANCE_PRESS,
     COMPLIANCE_STIFFNESS_Z,
     FORCE_SETPOINT,
@@ -15,7 +15,7 @@ from arm_control.demo_script import (
     compliance_force,
     line_deviation,
 )
-from arm_control.nodes.demo_steps import execute, ik_nearest, judge, plan
+from arm_control.demo.steps import execute, ik_nearest, judge, plan
 
 FORCE_AXES = (0, 0, 1, 0, 0, 0)     # z_C = z_B (the plane's normal) is force-controlled; {C} = {B}
 PUSH = [0.0, 0.0, -FORCE_SETPOINT, 0.0, 0.0, 0.0]   # tool on plane, in {C}: down

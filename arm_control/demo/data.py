@@ -9,7 +9,7 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
 from arm_control.bag.reader import BagReader
-from arm_kinematics.nodes.conversions import transform_from_pose, vector_from_wrench
+from arm_ros.conversions import transform_from_pose, vector_from_wrench
 
 CONTROLLER = "/arm_controller"
 TOPICS = {"/joint_states": JointState, "/ft_sensor/wrench": WrenchStamped, "/tool_pose": PoseStamped,

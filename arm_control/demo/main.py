@@ -21,15 +21,15 @@ import time
 
 import yaml
 
-from arm_control.demo_report import StepResult, summary_text
-from arm_control.demo_script import LOCKSTEP_PERIOD, script_for, suite_parameters
-from arm_control.nodes.demo_client import COUNTED, DemoClient, DemoError
-from arm_control.nodes.demo_contact import CONTACT_STEPS
-from arm_control.nodes.demo_output import CONTROLLER_STATE, bag_step, write_outputs
-from arm_control.nodes.demo_progress import Progress
-from arm_control.nodes.demo_steps import FREE_SPACE_STEPS, step_ruckig
-from arm_control.nodes.demo_suite import Suite
-from arm_control.nodes.demo_view import ViewUnavailable, add_arguments, record_view, start_view
+from arm_control.demo.client import COUNTED, DemoClient, DemoError
+from arm_control.demo.contact_steps import CONTACT_STEPS
+from arm_control.demo.output import CONTROLLER_STATE, bag_step, write_outputs
+from arm_control.demo.progress import Progress
+from arm_control.demo.report import StepResult, summary_text
+from arm_control.demo.script import LOCKSTEP_PERIOD, script_for, suite_parameters
+from arm_control.demo.steps import FREE_SPACE_STEPS, step_ruckig
+from arm_control.demo.suite import Suite
+from arm_control.demo.view import ViewUnavailable, add_arguments, record_view, start_view
 from arm_kinematics.robot_files import RobotDescriptionError, load_robot_source, resolve_robot_path
 
 RECORDED = COUNTED + ("/joint_commands",)

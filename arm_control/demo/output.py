@@ -8,7 +8,8 @@ import numpy as np
 
 from arm_control.bag.metadata import BagError
 from arm_control.bag.reader import BagReader
-from arm_control.demo_report import (
+from arm_control.demo.data import CONTROLLER, Recording
+from arm_control.demo.report import (
     Series,
     StepResult,
     markdown_report,
@@ -18,8 +19,7 @@ from arm_control.demo_report import (
     plot_tool_path,
     summary_text,
 )
-from arm_control.nodes.demo_data import CONTROLLER, Recording
-from arm_control.nodes.demo_steps import judge
+from arm_control.demo.steps import judge
 
 CONTROLLER_STATE = f"{CONTROLLER}/controller_state"
 

@@ -1,6 +1,6 @@
 """The free-space steps of `./arm demo`: FK, IK, a Ruckig move and an LSPB via path executed by
 computed torque. A step runs its motion live and returns `finish(data)`: the StepResult judged
-against its thresholds (arm_control.demo_script.THRESHOLDS) from a Recording (the live one for
+against its thresholds (arm_control.demo.script.THRESHOLDS) from a Recording (the live one for
 the progress line, the bag's for the summary); what the plots need goes into `run.record`."""
 import time
 
@@ -11,12 +11,12 @@ from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from arm_control.demo_report import Series, StepResult
-from arm_control.demo_script import LOCKSTEP_PERIOD, THRESHOLDS, tracking_figures
-from arm_control.nodes.demo_client import DemoError
-from arm_control.nodes.demo_data import seconds
+from arm_control.demo.client import DemoError
+from arm_control.demo.data import seconds
+from arm_control.demo.report import Series, StepResult
+from arm_control.demo.script import LOCKSTEP_PERIOD, THRESHOLDS, tracking_figures
 from arm_kinematics.ik.goals import pose_errors
-from arm_kinematics.nodes.conversions import pose_from_transform, transform_from_pose
+from arm_ros.conversions import pose_from_transform, transform_from_pose
 
 
 def judge(title, kind, figures, detail=""):

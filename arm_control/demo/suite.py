@@ -7,7 +7,7 @@ import subprocess
 from diagnostic_msgs.msg import DiagnosticStatus
 
 from arm_control.bringup import find_executable, installed_nodes
-from arm_kinematics.nodes.ros_common import LATCHED
+from arm_ros.common import LATCHED
 
 STOP_TIMEOUT = 30.0     # s for an arm_bringup to stop its nodes (it SIGKILLs them after 10 s)
 

@@ -37,16 +37,15 @@ from arm_control.nodes.arm_controller_parameters import (
     PARAMETERS,
     TRAJECTORY_MODES,
 )
-from arm_control.nodes.controller_messages import fill_controller_state
 from arm_control.nodes.controller_parameters import GainParameters
-from arm_control.nodes.controller_requests import ControllerRequests
-from arm_control.nodes.driver_link import AUTO, DriverLink, effort_mode_refusal
-from arm_control.nodes.reader_matching import ReadersMatched
-from arm_control.nodes.trajectory_action import TrajectoryInterface
+from arm_control.ros.controller_messages import fill_controller_state
+from arm_control.ros.controller_requests import ControllerRequests
+from arm_control.ros.driver_link import AUTO, DriverLink, effort_mode_refusal
+from arm_control.ros.reader_matching import ReadersMatched
+from arm_control.ros.trajectory_action import TrajectoryInterface
 from arm_control.state_stamps import REFUSED, RESYNC, StampWatch
 from arm_control.trajectory_execution import PATH_TOLERANCE_VIOLATED, Tolerances
-from arm_kinematics.nodes.conversions import vector_from_wrench
-from arm_kinematics.nodes.ros_common import (
+from arm_ros.common import (
     LATCHED,
     RELIABLE,
     RELIABLE_PUBLISHER,
@@ -54,6 +53,7 @@ from arm_kinematics.nodes.ros_common import (
     declare_robot,
     run_node,
 )
+from arm_ros.conversions import vector_from_wrench
 
 
 class ArmController(Node):

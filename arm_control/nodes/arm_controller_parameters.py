@@ -2,9 +2,9 @@
 (the gains' rows come from controller_parameters.GAIN_TABLE)."""
 from arm_control.controllers import CONTROLLERS
 from arm_control.nodes.controller_parameters import GAIN_TABLE
-from arm_control.nodes.driver_link import AUTO
+from arm_control.ros.driver_link import AUTO
 from arm_control.simulation import COMMAND_INTERFACES
-from arm_kinematics.nodes.ros_common import ROBOT_PARAMETERS, Parameter
+from arm_ros.common import ROBOT_PARAMETERS, Parameter
 
 MODES = ("hold",) + tuple(CONTROLLERS)
 TRAJECTORY_MODES = ("joint_pd", "computed_torque", "compliance")

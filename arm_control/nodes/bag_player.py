@@ -24,8 +24,8 @@ from arm_control.bag.metadata import BagError
 from arm_control.bag.playback import PlaybackClock
 from arm_control.bag.reader import BagReader
 from arm_control.bag.writer_process import set_realtime_priority
-from arm_control.nodes.bag_common import message_class, playback_qos
-from arm_kinematics.nodes.ros_common import Parameter, declare_parameters, run_node
+from arm_control.ros.bag_qos import message_class, playback_qos
+from arm_ros.common import Parameter, declare_parameters, run_node
 
 ACK_TIMEOUT = 10.0      # s: how long the end of a bag waits for reliable subscribers' acks
 

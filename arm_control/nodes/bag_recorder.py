@@ -44,9 +44,9 @@ from arm_control.bag.definitions import UnknownTypeError
 from arm_control.bag.metadata import BagError
 from arm_control.bag.writer import BagWriter, remove_empty_bag
 from arm_control.bag.writer_process import BagWriterProcess, set_realtime_priority
-from arm_control.nodes.bag_common import compatible_qos, message_class, offered_qos
 from arm_control.nodes.bag_recorder_parameters import PARAMETERS
-from arm_kinematics.nodes.ros_common import LATCHED, declare_parameters, run_node
+from arm_control.ros.bag_qos import compatible_qos, message_class, offered_qos
+from arm_ros.common import LATCHED, declare_parameters, run_node
 
 STATUS_PERIOD = 0.25        # s
 

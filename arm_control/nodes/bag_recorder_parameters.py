@@ -1,7 +1,7 @@
 """bag_recorder's parameter table (arm_control/nodes/bag_recorder.py): every ROS parameter
 with its description, unit and range; `bag_recorder --help` prints it."""
 from arm_control.bag.writer import COMPRESSION
-from arm_kinematics.nodes.ros_common import Parameter
+from arm_ros.common import Parameter
 
 # Never recorded: they describe the graph, not the robot (as rosbag2 excludes /rosout... by
 # default only with --exclude; here they would double every run's size for nothing).

@@ -11,7 +11,7 @@ import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 
 from arm_control.controllers import GAINS
-from arm_kinematics.nodes.ros_common import Parameter, declare_parameters
+from arm_ros.common import Parameter, declare_parameters
 
 # mode -> [(gain, unit, default, description)]
 GAIN_PARAMETERS = {

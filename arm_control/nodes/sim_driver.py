@@ -30,10 +30,10 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState as JointStateMsg
 from std_srvs.srv import Trigger
 
-from arm_control.nodes.message_buffers import StateMessages
 from arm_control.nodes.sim_driver_parameters import PARAMETERS, checked_disturbance, declare_driver_parameters
+from arm_control.ros.message_buffers import StateMessages
 from arm_control.simulation import CommandError, DynamicJointSimulator, KinematicJointSimulator
-from arm_kinematics.nodes.ros_common import (
+from arm_ros.common import (
     LATCHED,
     RELIABLE,
     RELIABLE_PUBLISHER,

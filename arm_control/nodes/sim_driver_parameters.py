@@ -6,7 +6,7 @@ from rclpy.parameter import Parameter as RosParameter
 
 from arm_control.contact import ForceSensor, planes_from_parameters
 from arm_control.simulation import COMMAND_INTERFACES, check_positions
-from arm_kinematics.nodes.ros_common import ROBOT_PARAMETERS, Parameter, declare_parameters, declare_robot
+from arm_ros.common import ROBOT_PARAMETERS, Parameter, declare_parameters, declare_robot
 
 ParameterType = RosParameter.Type
 

@@ -20,9 +20,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from arm_control.trajectory.limits import JointLimits
 from arm_control.trajectory.planner import TrajectoryRequest, plan_request
 from arm_control.trajectory.records import JointState
-from arm_kinematics.nodes.conversions import PoseError, transform_from_pose
-from arm_kinematics.nodes.live_parameters import follow_parameters
-from arm_kinematics.nodes.ros_common import (
+from arm_ros.common import (
     ROBOT_PARAMETERS,
     JointStateError,
     Parameter,
@@ -32,6 +30,8 @@ from arm_kinematics.nodes.ros_common import (
     run_node,
     subscribe_joint_states,
 )
+from arm_ros.conversions import PoseError, transform_from_pose
+from arm_ros.live_parameters import follow_parameters
 
 PARAMETERS = ROBOT_PARAMETERS + (
     Parameter("default_sample_period", 0.01, "Sampling period when a request gives 0", "s", 1e-4, 10.0),

@@ -1,7 +1,7 @@
 """Filling arm_controller's per-cycle messages in place (preallocated: building a new
 ControllerState with its nested points every cycle costs more than the control law)."""
 from arm_control.controllers import JointReference
-from arm_kinematics.nodes.conversions import pose_from_transform, wrench_from_vector
+from arm_ros.conversions import pose_from_transform, wrench_from_vector
 
 
 def fill_point(point, q, qd, qdd=None):

@@ -10,8 +10,8 @@ from geometry_msgs.msg import PoseStamped, WrenchStamped
 
 from arm_control.control_loop import CartesianLine
 from arm_control.nodes.arm_controller_parameters import CARTESIAN_MODES, FORCE_MODES, MODES
-from arm_control.nodes.driver_link import effort_mode_refusal
-from arm_kinematics.nodes.conversions import PoseError, transform_from_pose, vector_from_wrench
+from arm_control.ros.driver_link import effort_mode_refusal
+from arm_ros.conversions import PoseError, transform_from_pose, vector_from_wrench
 
 
 class ControllerRequests:

@@ -8,7 +8,7 @@ driver that is not sim_driver (no such status) is commanded in the interface giv
 """
 from diagnostic_msgs.msg import DiagnosticStatus
 
-from arm_kinematics.nodes.ros_common import LATCHED
+from arm_ros.common import LATCHED
 
 AUTO = "auto"
 # Modes whose law is an effort: on a position or velocity interface only the reference would

@@ -13,7 +13,7 @@ from arm_interfaces.srv import ComputeDynamics
 from rclpy.node import Node
 
 from arm_dynamics import forward_dynamics, inverse_dynamics, state_space_terms
-from arm_kinematics.nodes.ros_common import ROBOT_PARAMETERS, declare_robot, run_node
+from arm_ros.common import ROBOT_PARAMETERS, declare_robot, run_node
 
 METHODS = ("newton_euler", "lagrange", "pinocchio")
 MODES = ("inverse", "forward")

@@ -20,14 +20,10 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 
-from arm_kinematics.nodes.conversions import (
-    pose_from_transform,
-    pose_from_xyz_quat_xyzw,
-    twist_from_vector,
-    xyz_quat_xyzw_from_transform,
-)
-from arm_kinematics.nodes.live_parameters import follow_parameters
-from arm_kinematics.nodes.ros_common import (
+from arm_kinematics.pinocchio_model import KinematicsBackend
+from arm_kinematics.tf_tree import TransformTree
+from arm_kinematics.transforms import inverse_transform
+from arm_ros.common import (
     FRAME_PREFIX,
     LATCHED,
     RELIABLE_PUBLISHER,
@@ -40,9 +36,13 @@ from arm_kinematics.nodes.ros_common import (
     run_node,
     subscribe_joint_states,
 )
-from arm_kinematics.pinocchio_model import KinematicsBackend
-from arm_kinematics.tf_tree import TransformTree
-from arm_kinematics.transforms import inverse_transform
+from arm_ros.conversions import (
+    pose_from_transform,
+    pose_from_xyz_quat_xyzw,
+    twist_from_vector,
+    xyz_quat_xyzw_from_transform,
+)
+from arm_ros.live_parameters import follow_parameters
 
 # tf2_ros' broadcaster QoS: /tf keep-last 100 reliable; /tf_static one latched message.
 TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)

@@ -20,9 +20,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from arm_kinematics.ik import solve_ik
-from arm_kinematics.nodes.conversions import PoseError, transform_from_pose
-from arm_kinematics.nodes.live_parameters import follow_parameters
-from arm_kinematics.nodes.ros_common import (
+from arm_ros.common import (
     ROBOT_PARAMETERS,
     JointStateError,
     Parameter,
@@ -32,6 +30,8 @@ from arm_kinematics.nodes.ros_common import (
     run_node,
     subscribe_joint_states,
 )
+from arm_ros.conversions import PoseError, transform_from_pose
+from arm_ros.live_parameters import follow_parameters
 
 SOLVERS = ("auto", "analytic", "numeric")
 STATUS_CODES = {"SUCCESS": ErrorCode.SUCCESS, "NO_IK_SOLUTION": ErrorCode.NO_IK_SOLUTION,

@@ -12,9 +12,7 @@ from rclpy.node import Node
 from visualization_msgs.msg import Marker, MarkerArray
 
 from arm_kinematics.markers import arm_primitives
-from arm_kinematics.nodes.conversions import pose_from_transform
-from arm_kinematics.nodes.live_parameters import follow_parameters
-from arm_kinematics.nodes.ros_common import (
+from arm_ros.common import (
     FRAME_PREFIX,
     RELIABLE,
     ROBOT_PARAMETERS,
@@ -24,6 +22,8 @@ from arm_kinematics.nodes.ros_common import (
     run_node,
     subscribe_joint_states,
 )
+from arm_ros.conversions import pose_from_transform
+from arm_ros.live_parameters import follow_parameters
 
 PARAMETERS = ROBOT_PARAMETERS + (
     FRAME_PREFIX,

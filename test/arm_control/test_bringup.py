@@ -74,7 +74,7 @@ def test_recorder_stop_service_ends_the_bringup_cleanly_with_exit_0(ros, robot_p
     from diagnostic_msgs.msg import DiagnosticStatus
     from std_srvs.srv import Trigger
 
-    from arm_kinematics.nodes.ros_common import LATCHED
+    from arm_ros.common import LATCHED
     proc = start_bringup(ros, robot_path, "--record", str(tmp_path / "run"))
     status = []
     ros.node.create_subscription(DiagnosticStatus, "/bag_recorder/status", status.append, LATCHED)

@@ -31,7 +31,7 @@ from arm_dynamics.lagrange import mass_matrix_lagrange
 from arm_dynamics.pinocchio_backend import mass_matrix_pinocchio
 from arm_kinematics import RobotModel
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 # k_e and k_m are equal in SI for an ideal motor; they differ here so that a law using one
 # where the other belongs (back-EMF k_e θ̇_m in F48, torque k_m i_a at the load) fails.
 MOTOR = DCMotor(armature_inductance=1e-3, armature_resistance=1.2, back_emf_constant=0.04,

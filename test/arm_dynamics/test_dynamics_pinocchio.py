@@ -24,7 +24,7 @@ from arm_dynamics.lagrange import coriolis_matrix, inverse_dynamics_lagrange, st
 from arm_dynamics.pinocchio_backend import pinocchio_model_data
 from arm_kinematics import RobotModel
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 ROBOT_FILES = sorted((ROOT / "config" / "robots").glob("*.yaml"))
 URDF = ROOT / "config" / "robots" / "ur5.urdf"
 STATES = 1000

@@ -19,7 +19,7 @@ from arm_dynamics.newton_euler import (
 )
 from arm_kinematics import RobotModel
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 PLANAR_3R = ROOT / "config" / "robots" / "planar_3r.yaml"
 G0 = 9.81
 LIMITS = {"lower": -3.0, "upper": 3.0, "velocity": 2.0, "acceleration": 5.0, "jerk": 50.0, "effort": 100.0}

@@ -20,7 +20,7 @@ from arm_kinematics import RobotModel
 from arm_kinematics.model import UnknownFrameError
 from arm_kinematics.pinocchio_model import KinematicsBackend, build_pinocchio_model
 
-ROBOTS = pathlib.Path(__file__).resolve().parent.parent / "config" / "robots"
+ROBOTS = pathlib.Path(__file__).resolve().parents[2] / "config" / "robots"
 YAML_FILES = sorted(glob.glob(str(ROBOTS / "*.yaml")))
 URDF_FILE = ROBOTS / "ur5.urdf"
 N_CONFIGS = 10_000

@@ -14,7 +14,7 @@ from arm_kinematics.robot_description import description_from_dict
 from arm_kinematics.rotations import rotation_x, rotation_z
 from arm_kinematics.transforms import inverse_transform
 
-ROBOTS = pathlib.Path(__file__).resolve().parent.parent / "config" / "robots"
+ROBOTS = pathlib.Path(__file__).resolve().parents[2] / "config" / "robots"
 YAML_FILES = sorted(glob.glob(str(ROBOTS / "*.yaml")))
 
 

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-NATIVE = Path(__file__).resolve().parent.parent / "arm_kinematics" / "_native"
+NATIVE = Path(__file__).resolve().parents[2] / "arm_kinematics" / "_native"
 KERNELS = sorted(p.stem for p in NATIVE.glob("*.cpp"))
 
 

@@ -143,7 +143,7 @@ def test_a_ctypes_goal_is_solved_as_a_numpy_goal():
         a, b = solve_ik(m, goal, all_solutions=True), solve_ik(m, T, all_solutions=True)
         assert a.success and np.array_equal(np.array(a.solutions), np.array(b.solutions))
     """
-    root = Path(__file__).resolve().parent.parent
+    root = Path(__file__).resolve().parents[2]
     run = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, timeout=120,
                          env={"PYTHONPATH": str(root), "PATH": "/usr/bin:/bin"})
     assert run.returncode == 0, run.stderr[-500:]

@@ -11,7 +11,8 @@ import yaml
 from arm_kinematics.model import RobotModel
 from arm_kinematics.robot_description import RobotDataWarning, RobotDescriptionError, load_description
 
-PLANAR_3R = os.path.join(os.path.dirname(__file__), os.pardir, "config", "robots", "planar_3r.yaml")
+PLANAR_3R = os.path.join(os.path.dirname(__file__), os.pardir, os.pardir, "config", "robots",
+                         "planar_3r.yaml")
 
 
 @pytest.fixture

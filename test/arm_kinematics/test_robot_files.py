@@ -19,7 +19,7 @@ from arm_kinematics.model import RobotModel
 from arm_kinematics.pinocchio_model import build_pinocchio_model
 from arm_kinematics.robot_description import description_from_dict
 
-ROBOTS = os.path.join(os.path.dirname(__file__), os.pardir, "config", "robots")
+ROBOTS = os.path.join(os.path.dirname(__file__), os.pardir, os.pardir, "config", "robots")
 PI = np.pi
 
 # Joint types per file: R revolute, P prismatic.

@@ -21,7 +21,7 @@ from arm_kinematics.robot_description import description_from_dict
 from arm_kinematics.transforms import matrix_from_rpy_urdf
 from arm_kinematics.urdf import rotation_aligning_z, rpy_from_matrix_urdf
 
-ROBOTS = pathlib.Path(__file__).resolve().parent.parent / "config" / "robots"
+ROBOTS = pathlib.Path(__file__).resolve().parents[2] / "config" / "robots"
 YAML_FILES = sorted(glob.glob(str(ROBOTS / "*.yaml")))
 TOL = 1e-12
 

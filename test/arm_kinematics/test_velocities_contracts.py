@@ -15,7 +15,7 @@ from arm_kinematics.velocities import (
     singularity_report,
 )
 
-PUMA_560 = os.path.join(os.path.dirname(__file__), os.pardir, "config", "robots", "puma560.yaml")
+PUMA_560 = os.path.join(os.path.dirname(__file__), os.pardir, os.pardir, "config", "robots", "puma560.yaml")
 
 
 class GivenJacobian:

@@ -6,12 +6,12 @@ import pytest
 from closed_loop_rig import PUMA, Q0, Rig, set_mode, set_parameters, trajectory_message
 from rcl_interfaces.srv import GetParameters
 
-from arm_control.nodes.trajectory_action import FollowJointTrajectory
+from arm_control.ros.trajectory_action import FollowJointTrajectory
 from arm_control.trajectory.limits import JointLimits
 from arm_control.trajectory.planner import plan
 from arm_control.trajectory_execution import SUCCESSFUL
 from arm_kinematics import RobotModel
-from arm_kinematics.nodes.executor import EXECUTORS
+from arm_ros.executor import EXECUTORS
 
 TARGET = [0.3, -0.3, 0.5, 0.2, 0.2, 0.1]
 

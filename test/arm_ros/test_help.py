@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 VENV_BIN = os.path.dirname(sys.executable)
 
 
@@ -46,7 +46,7 @@ def test_help_lists_usage_and_every_parameter_without_starting(executable, targe
 def test_a_declaration_outside_the_table_stops_the_node():
     import rclpy
 
-    from arm_kinematics.nodes.ros_common import Parameter, check_declared, declare, declare_parameters
+    from arm_ros.common import Parameter, check_declared, declare, declare_parameters
     table = (Parameter("rate", 10.0, "A rate", "Hz", 0.0, 100.0),)
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=int(os.environ.get("ARM_TEST_DOMAIN_ID", "0")))

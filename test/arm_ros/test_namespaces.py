@@ -11,7 +11,7 @@ from sensor_msgs.msg import JointState
 from tf2_msgs.msg import TFMessage
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_kinematics.nodes.ros_common import RELIABLE
+from arm_ros.common import RELIABLE
 
 NODES = "sim_driver,fk_publisher,arm_controller"
 SHARED = {"/tf", "/tf_static", "/parameter_events", "/rosout"}

@@ -18,10 +18,10 @@ from rclpy.parameter import Parameter as RosParameter
 from std_msgs.msg import Int64
 from std_srvs.srv import Trigger
 
-from arm_kinematics.nodes.executor import CallbackFailures, callback_name, executor_kind
-from arm_kinematics.nodes.ros_common import Parameter
+from arm_ros.common import Parameter
+from arm_ros.executor import CallbackFailures, callback_name, executor_kind
 
-FAILING_NODE = os.path.join(os.path.dirname(__file__), "failing_node.py")
+FAILING_NODE = os.path.join(os.path.dirname(__file__), os.pardir, "failing_node.py")
 EXECUTORS = ("events", "single")
 # From the signal to the exit of a node that runs: spin_once wakes at once on shutdown (its
 # timeout is 0.1 s); measured 0.1-0.3 s on a loaded 2-core machine. The bound leaves room for load.

@@ -16,7 +16,7 @@ from trajectory_msgs.msg import JointTrajectoryPoint
 
 from arm_dynamics import forward_dynamics, inverse_dynamics
 from arm_kinematics import RobotModel
-from arm_kinematics.nodes.conversions import pose_from_transform
+from arm_ros.conversions import pose_from_transform
 
 DYNAMICS_EXAMPLES, PLANNING_EXAMPLES = 700, 500
 FIELDS = ("position", "velocity", "acceleration", "effort")

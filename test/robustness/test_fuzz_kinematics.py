@@ -16,7 +16,7 @@ from sensor_msgs.msg import JointState
 
 from arm_kinematics import RobotModel
 from arm_kinematics.ik import solve_ik
-from arm_kinematics.nodes.conversions import pose_from_transform, transform_from_pose
+from arm_ros.conversions import pose_from_transform, transform_from_pose
 
 FK_EXAMPLES, IK_EXAMPLES = 700, 700
 # names a client may send: any UTF-8 text without NUL (ROS strings are C strings on the wire)

@@ -21,7 +21,7 @@ from arm_control.nodes import trajectory_server
 from arm_dynamics.nodes import dynamics_server
 from arm_kinematics import RobotModel
 from arm_kinematics.nodes import fk_publisher, ik_server, robot_markers
-from arm_kinematics.nodes.ros_common import ROBOT_PARAMETERS
+from arm_ros.common import ROBOT_PARAMETERS
 
 PARAMETER_EXAMPLES, HAMMER_ROUNDS, CLIENTS_PER_SERVICE = 400, 25, 3
 # node name -> (executable, its parameter table, its service and type)
@@ -158,7 +158,7 @@ def _probe_every_service(ros, model):
     client = ros.node.create_client(ComputeFK, "/compute_fk")
     r = ros.call(client, ComputeFK.Request(robot_state=state))
     assert r.error_code.val == ErrorCode.SUCCESS, r.message
-    from arm_kinematics.nodes.conversions import pose_from_transform, transform_from_pose
+    from arm_ros.conversions import pose_from_transform, transform_from_pose
     np.testing.assert_allclose(transform_from_pose(r.pose_stamped[0].pose), model.fk(q), atol=1e-12)
     client = ros.node.create_client(ComputeIK, "/compute_ik")
     request = ComputeIK.Request(seed=state)

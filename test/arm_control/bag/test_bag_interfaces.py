@@ -24,7 +24,7 @@ from arm_control.bag import BagReader
 from arm_control.bag.cli import main
 from arm_control.bag.decoding import decoder
 from arm_control.bag.definitions import type_hash
-from arm_kinematics.nodes.ros_common import LATCHED
+from arm_ros.common import LATCHED
 
 FEEDBACK = "/arm_controller/follow_joint_trajectory/_action/feedback"
 STATUS = "/arm_controller/follow_joint_trajectory/_action/status"
@@ -166,7 +166,7 @@ def test_a_rosbag2_bag_without_qos_is_played_reliable_byte_identical(ros):
 def _playable(bag):
     """{topic: message class} of the bag's topics whose type is installed here (CDR ones)."""
     from arm_control.bag.definitions import UnknownTypeError
-    from arm_control.nodes.bag_common import message_class
+    from arm_control.ros.bag_qos import message_class
     out = {}
     with BagReader(str(bag)) as r:
         for topic, c in r.channels.items():
@@ -219,7 +219,7 @@ def test_player_offers_the_recorded_qos_in_full_and_reliable_for_mixed_offers(ro
     from rclpy.qos import DurabilityPolicy, LivelinessPolicy
 
     from arm_control.bag import BagWriter, OfferedQoS
-    from arm_control.nodes.bag_common import playback_qos
+    from arm_control.ros.bag_qos import playback_qos
     kept = OfferedQoS(history="keep_last", depth=5, reliability="best_effort", durability="transient_local",
                       deadline={"sec": 1, "nsec": 500}, lifespan={"sec": 2, "nsec": 0},
                       liveliness="manual_by_topic", liveliness_lease_duration={"sec": 3, "nsec": 0})

@@ -28,7 +28,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from arm_control.bag import BagWriter, OfferedQoS
-from arm_kinematics.nodes.ros_common import LATCHED
+from arm_ros.common import LATCHED
 
 ARM_BAG = os.path.join(os.path.dirname(sys.executable), "arm-bag")
 

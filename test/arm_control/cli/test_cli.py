@@ -182,7 +182,7 @@ def test_bad_arguments_exit_2_with_a_message(args, says):
 
 
 def test_every_command_has_help_with_an_example():
-    from arm_control.nodes.cli.main import commands
+    from arm_control.cli.main import commands
     names = sorted(commands())
     assert {"fk", "ik", "plan", "dynamics", "check"} <= set(names)
     top = run_cli(os.environ, "--help")
@@ -219,7 +219,7 @@ def test_no_robot_description_is_a_clear_error(ros):
 def test_output_into_a_closed_pipe_exits_quietly(robot_path):
     """`arm-suite --help | head`: the reader leaves before anything is written; the command's own
     exit code, no traceback: --help of every command, a result, and a --json error."""
-    from arm_control.nodes.cli.main import commands
+    from arm_control.cli.main import commands
     runs = [([*command, "--help"], 0) for command in [[], *([name] for name in sorted(commands()))]]
     runs += [(["check", robot_path("puma560")], 0), (["check", "nowhere.yaml", "--json"], 1)]
     for argv, code in runs:

@@ -14,7 +14,7 @@ from robot_samples import ROBOTS
 from sensor_msgs.msg import JointState
 from test_cli import ok_json, pose_matrix, run_cli, words
 
-from arm_control.nodes.trajectory_action import FollowJointTrajectory
+from arm_control.ros.trajectory_action import FollowJointTrajectory
 from arm_dynamics import inverse_dynamics
 from arm_kinematics import RobotModel
 from arm_kinematics.rotations import fixed_xyz_from_matrix

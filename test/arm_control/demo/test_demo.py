@@ -11,7 +11,7 @@ import pytest
 from ros_harness import pick_domain_id
 from rosbags.highlevel import AnyReader
 
-LOCKSTEP = 0.002    # s per cycle, as arm_control.demo_script.LOCKSTEP_PERIOD
+LOCKSTEP = 0.002    # s per cycle, as arm_control.demo.script.LOCKSTEP_PERIOD
 STEPS = {           # step title -> figures that must be there (each step judged itself)
     "FK: /tool_pose vs /compute_fk": ("position difference", "orientation difference"),
     "IK: all solutions (pieper)": ("solutions", "solve time", "worst solution error"),
@@ -30,7 +30,7 @@ PLOTS = ("joint_tracking.png", "tool_path.png", "contact_force.png", "ct_error_c
 def run_demo(out, *args, timeout=600):
     env = dict(os.environ, ROS_DOMAIN_ID=str(pick_domain_id()), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     env.pop("PYTHONWARNINGS", None)      # as a user runs it: Python's default warning filters
-    return subprocess.run([sys.executable, "-m", "arm_control.nodes.demo", "--output", str(out), *args],
+    return subprocess.run([sys.executable, "-m", "arm_control.demo.main", "--output", str(out), *args],
                           env=env, capture_output=True, text=True, timeout=timeout)
 
 
@@ -101,7 +101,7 @@ def test_launch_file_starts_what_arm_bringup_starts():
     import ast
 
     from arm_control.bringup import START_ORDER, installed_nodes
-    tree = ast.parse((pathlib.Path(__file__).parent.parent / "launch" / "arm_suite.launch.py").read_text())
+    tree = ast.parse((pathlib.Path(__file__).parents[3] / "launch" / "arm_suite.launch.py").read_text())
     table = {t.id: ast.literal_eval(n.value) for n in tree.body if isinstance(n, ast.Assign)
              for t in n.targets if isinstance(t, ast.Name) and t.id in ("NODES", "RECORDER")}
     assert list(table["NODES"]) == installed_nodes()
@@ -112,7 +112,7 @@ def test_the_bag_check_explains_only_the_gaps_at_a_writer_change():
     """explained_gaps (pure): missing stamps in the 0.25 s before a stop, and between a writer's
     start and the first stamp the bag has after it, are explained; a gap after that first stamp,
     or a writer the recorder never had, is not."""
-    from arm_control.nodes.demo_output import explained_gaps
+    from arm_control.demo.output import explained_gaps
 
     ms = 1_000_000
     recorded = {k * 2 * ms for k in (*range(20, 300), *range(301, 500), *range(700, 950), *range(951, 999))}

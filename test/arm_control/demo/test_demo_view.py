@@ -19,11 +19,11 @@ import numpy as np
 import pytest
 from view_reader import WebSocketClient, protobuf_class, read_view
 
-from arm_control.demo_script import script_for
+from arm_control.demo.script import script_for
 from arm_kinematics.quaternions import matrix_from_quaternion_wxyz
 from arm_kinematics.robot_files import load_robot_source
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
+ROOT = pathlib.Path(__file__).resolve().parents[3]
 PERIOD = 1 / 30           # s of simulated time between view frames (DemoView's default)
 CYCLE = 0.002             # s between joint states (the demo's lockstep period)
 RESET = 300               # the synthetic stream's reset: at state 300 (0.6 s)
@@ -73,7 +73,7 @@ def synthetic_stream(script, seed=7):
 
 @sdk
 def test_view_file_holds_the_arm_its_path_the_plane_and_the_force(puma, tmp_path):
-    from arm_control.nodes.demo_view import SCENE_TOPICS, DemoView
+    from arm_control.demo.view import SCENE_TOPICS, DemoView
     model, script = puma
     view = DemoView(model, script, serve=False)
     view.record(tmp_path / "view.mcap")
@@ -164,7 +164,7 @@ def test_view_file_holds_the_arm_its_path_the_plane_and_the_force(puma, tmp_path
 
 @sdk
 def test_view_serves_the_frames_to_a_foxglove_websocket_client(puma):
-    from arm_control.nodes.demo_view import SCENE_TOPICS, DemoView
+    from arm_control.demo.view import SCENE_TOPICS, DemoView
     model, script = puma
     view = DemoView(model, script, port=0)
     client = WebSocketClient(view.server.port)
@@ -206,7 +206,7 @@ def test_view_serves_the_frames_to_a_foxglove_websocket_client(puma):
 
 @sdk
 def test_view_on_a_taken_port_says_so(puma):
-    from arm_control.nodes.demo_view import DemoView, ViewUnavailable
+    from arm_control.demo.view import DemoView, ViewUnavailable
     with socket.socket() as taken:
         taken.bind(("127.0.0.1", 0))
         taken.listen()
@@ -218,14 +218,14 @@ def test_view_on_a_taken_port_says_so(puma):
 def test_view_without_the_sdk_says_how_to_install_it(tmp_path):
     """The SDK made unimportable (None in sys.modules, Python's own way to block an import)."""
     out = tmp_path / "out"
-    code = ("import sys; sys.modules['foxglove'] = None; from arm_control.nodes.demo import main; "
+    code = ("import sys; sys.modules['foxglove'] = None; from arm_control.demo.main import main; "
             f"sys.exit(main(['--view', '--headless', '--output', {str(out)!r}]))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert done.returncode == 2, done.stdout + done.stderr
     assert "--view needs the Foxglove SDK" in done.stderr and "requirements-view.txt" in done.stderr
     assert "Traceback" not in done.stderr
     assert not out.exists()          # refused before anything was written
-    bad = subprocess.run([sys.executable, "-m", "arm_control.nodes.demo", "--view", "--view-port", "70000",
+    bad = subprocess.run([sys.executable, "-m", "arm_control.demo.main", "--view", "--view-port", "70000",
                           "--output", str(out)], capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert bad.returncode == 2 and "--view-port must be 0..65535" in bad.stderr, bad.stderr
     assert "Traceback" not in bad.stderr and not out.exists()
@@ -235,7 +235,7 @@ def check_view_against_bag(out, model):
     """view.mcap against the bag of the same run, read by rosbags (see the test below)."""
     from rosbags.highlevel import AnyReader
 
-    from arm_control.demo_script import FORCE_SETPOINT
+    from arm_control.demo.script import FORCE_SETPOINT
     topics, _ = read_view(out / "view.mcap")
 
     def stamp(header):

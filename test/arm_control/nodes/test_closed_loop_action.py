@@ -6,7 +6,7 @@ from arm_interfaces.msg import ControllerState
 from closed_loop_rig import LOCKSTEP, PUMA, Q0, Rig, duration, trajectory_message
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_control.nodes.trajectory_action import JointTolerance
+from arm_control.ros.trajectory_action import JointTolerance
 from arm_control.trajectory.limits import JointLimits
 from arm_control.trajectory.planner import plan
 from arm_control.trajectory.records import JointState

@@ -13,7 +13,7 @@ from geometry_msgs.msg import PoseStamped
 from arm_dynamics import mass_matrix
 from arm_dynamics.actuator import armature_inertias
 from arm_kinematics import RobotModel
-from arm_kinematics.nodes.conversions import pose_from_transform
+from arm_ros.conversions import pose_from_transform
 
 CT_KP = 2700.0                  # 1/s², the default computed-torque K_p
 

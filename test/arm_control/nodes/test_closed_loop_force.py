@@ -17,7 +17,7 @@ from arm_control.controllers.force import critical_force_damping
 from arm_dynamics import mass_matrix
 from arm_dynamics.actuator import armature_inertias
 from arm_kinematics import RobotModel
-from arm_kinematics.nodes.conversions import pose_from_transform, vector_from_wrench
+from arm_ros.conversions import pose_from_transform, vector_from_wrench
 
 Q_CONTACT = [0.0, -0.8, -0.2, 0.0, -0.9, 0.0]   # rad: the tool points down at the plane
 K_E, K_PF = 5000.0, 400.0

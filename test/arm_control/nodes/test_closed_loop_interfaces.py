@@ -11,7 +11,7 @@ from rclpy.action import ActionClient
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_control.nodes.trajectory_action import FollowJointTrajectory
+from arm_control.ros.trajectory_action import FollowJointTrajectory
 from arm_control.trajectory_execution import INVALID_GOAL, SUCCESSFUL
 from arm_kinematics import RobotModel
 

@@ -12,11 +12,11 @@ from rclpy.action import ActionClient
 from sensor_msgs.msg import JointState
 
 from arm_control.nodes.sim_driver import LATCHED
-from arm_control.nodes.trajectory_action import FollowJointTrajectory
+from arm_control.ros.trajectory_action import FollowJointTrajectory
 from arm_control.trajectory.limits import JointLimits
 from arm_control.trajectory.planner import plan
 from arm_kinematics import RobotModel
-from arm_kinematics.nodes.ros_common import RELIABLE
+from arm_ros.common import RELIABLE
 
 # s, the driver's command timeout. 0.3 s braked the arm during the first goal's acceptance on
 # this 2-core machine (the controller stalls while it validates and hands the goal over), so the

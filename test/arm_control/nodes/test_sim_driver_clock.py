@@ -10,7 +10,7 @@ from robot_samples import ROBOTS
 from sensor_msgs.msg import JointState
 
 from arm_control.nodes.sim_driver import LATCHED
-from arm_kinematics.nodes.ros_common import RELIABLE
+from arm_ros.common import RELIABLE
 
 STALL = 0.6     # s: beyond the 0.25 s the driver catches up in one tick
 

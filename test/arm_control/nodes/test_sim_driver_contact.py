@@ -11,8 +11,8 @@ from arm_control.simulation import DynamicJointSimulator
 from arm_dynamics import gravity_torques
 from arm_dynamics.pinocchio_backend import forward_dynamics_pinocchio
 from arm_kinematics import RobotModel
-from arm_kinematics.nodes.conversions import vector_from_wrench
-from arm_kinematics.nodes.ros_common import RELIABLE
+from arm_ros.common import RELIABLE
+from arm_ros.conversions import vector_from_wrench
 
 FLOOR = ContactPlane(np.zeros(3), np.array([0.0, 0.0, 1.0]), 5000.0, damping=20.0, friction=0.5)
 

@@ -13,8 +13,8 @@ from arm_control.nodes.sim_driver import LATCHED
 from arm_control.nodes.sim_driver_parameters import START_MARGIN, default_initial_positions
 from arm_dynamics import gravity_torques
 from arm_kinematics import RobotModel
-from arm_kinematics.nodes.ros_common import RELIABLE
 from arm_kinematics.robot_files import load_robot_source
+from arm_ros.common import RELIABLE
 
 
 class Params:

@@ -10,7 +10,7 @@ from std_srvs.srv import Trigger
 from arm_control.nodes.sim_driver import LATCHED
 from arm_dynamics import gravity_torques
 from arm_kinematics import RobotModel
-from arm_kinematics.nodes.ros_common import RELIABLE
+from arm_ros.common import RELIABLE
 
 PUMA = str(ROBOTS / "puma560.yaml")
 Q0 = [0.0, -0.5, 0.3, 0.0, 0.4, 0.0]

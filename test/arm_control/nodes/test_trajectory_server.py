@@ -11,7 +11,7 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from arm_kinematics import RobotModel
-from arm_kinematics.nodes.conversions import pose_from_transform
+from arm_ros.conversions import pose_from_transform
 
 
 @pytest.fixture

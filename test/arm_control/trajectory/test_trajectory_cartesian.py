@@ -17,7 +17,7 @@ from arm_control.trajectory.cartesian import axis_angle_between
 from arm_kinematics import RobotModel
 from arm_kinematics.quaternions import quaternion_wxyz_from_matrix
 
-ROBOT = pathlib.Path(__file__).resolve().parent.parent / "config" / "robots" / "planar_3r.yaml"
+ROBOT = pathlib.Path(__file__).resolve().parents[3] / "config" / "robots" / "planar_3r.yaml"
 L1, L2, L3 = 0.5, 0.4, 0.2
 
 

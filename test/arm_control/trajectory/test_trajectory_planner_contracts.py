@@ -216,7 +216,7 @@ def test_repeated_waypoints_are_passed_once():
 def test_cartesian_line_passes_the_request_through():
     """plan('cartesian_line') is cartesian_path with the scaled joint limits, the Cartesian limits,
     duration, period, time scaling, scaling factors and options of the request."""
-    model = RobotModel.from_yaml(pathlib.Path(__file__).parent.parent / "config" / "robots"
+    model = RobotModel.from_yaml(pathlib.Path(__file__).parents[3] / "config" / "robots"
                                  / "planar_3r.yaml")
     limits = JointLimits.from_model(model)
     q0 = np.array([0.3, 1.2, -0.8])

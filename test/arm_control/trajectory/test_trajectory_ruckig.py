@@ -141,7 +141,7 @@ def test_validate_names_field_and_joint():
 
 def _puma_request(seed, m=6):
     from arm_kinematics import RobotModel
-    root = __import__("pathlib").Path(__file__).resolve().parent.parent
+    root = __import__("pathlib").Path(__file__).resolve().parents[3]
     limits = JointLimits.from_model(RobotModel.from_yaml(root / "config" / "robots" / "puma560.yaml"))
     rng = np.random.default_rng(seed)
     middle, half = (limits.upper + limits.lower) / 2, (limits.upper - limits.lower) / 2

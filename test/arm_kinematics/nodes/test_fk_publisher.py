@@ -11,7 +11,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from arm_kinematics import RobotModel
-from arm_kinematics.nodes.conversions import transform_from_pose
+from arm_ros.conversions import transform_from_pose
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -225,8 +225,8 @@ def test_pose_from_transform_is_the_textbook_quaternion():
     """conversions.pose_from_transform (plain floats, no input check: fk_publisher's hot path)
     equals quaternions.quaternion_wxyz_from_matrix, also near 180° turns where Shepperd's
     method switches branches."""
-    from arm_kinematics.nodes.conversions import pose_from_transform
     from arm_kinematics.quaternions import matrix_from_quaternion_wxyz, quaternion_wxyz_from_matrix
+    from arm_ros.conversions import pose_from_transform
     rng = np.random.default_rng(7)
     for k in range(3000):
         q_wxyz = rng.normal(size=4)
@@ -245,8 +245,8 @@ def test_transform_from_pose_is_the_quaternion_formula_and_names_bad_fields():
     import pytest
     from geometry_msgs.msg import Pose
 
-    from arm_kinematics.nodes.conversions import PoseError
     from arm_kinematics.quaternions import matrix_from_quaternion_wxyz
+    from arm_ros.conversions import PoseError
     rng = np.random.default_rng(31)
     for _ in range(200):
         q_wxyz = rng.normal(size=4)

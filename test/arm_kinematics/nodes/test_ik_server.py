@@ -11,8 +11,8 @@ from robot_samples import S_B_T
 from sensor_msgs.msg import JointState
 
 from arm_kinematics import RobotModel
-from arm_kinematics.nodes.conversions import pose_from_transform
-from arm_kinematics.nodes.ros_common import RELIABLE
+from arm_ros.common import RELIABLE
+from arm_ros.conversions import pose_from_transform
 
 
 @pytest.fixture

@@ -47,7 +47,7 @@ def test_node_publishes_markers_at_the_fk_origins_of_the_joint_state(ros, robot_
     ros.start("robot_markers", {"robot": path, "max_rate": 0.0})
     received = []
     ros.node.create_subscription(MarkerArray, "/robot_markers", received.append, 10)
-    from arm_kinematics.nodes.ros_common import RELIABLE
+    from arm_ros.common import RELIABLE
     pub = ros.node.create_publisher(JointState, "/joint_states", RELIABLE)
     ros.wait_for_subscriber(pub)
     state = JointState(name=model.joint_names, position=q.tolist())

@@ -11,8 +11,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from arm_control.bringup import installed_nodes
-from arm_kinematics.nodes.conversions import transform_from_pose
 from arm_kinematics.robot_files import load_robot_source
+from arm_ros.conversions import transform_from_pose
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)

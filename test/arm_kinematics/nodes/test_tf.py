@@ -13,8 +13,8 @@ from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 
 from arm_kinematics import RobotModel
-from arm_kinematics.nodes.conversions import transform_from_pose
 from arm_kinematics.robot_files import load_robot_source
+from arm_ros.conversions import transform_from_pose
 
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
