@@ -44,7 +44,7 @@ from arm_control.ros.driver_link import AUTO, DriverLink, effort_mode_refusal
 from arm_control.ros.reader_matching import ReadersMatched
 from arm_control.ros.trajectory_action import TrajectoryInterface
 from arm_control.state_stamps import REFUSED, RESYNC, StampWatch
-from arm_control.trajectory_execution import PATH_TOLERANCE_VIOLATED, Tolerances
+from arm_control.trajectory_execution import PATH_TOLERANCE_VIOLATED
 from arm_ros.common import (
     LATCHED,
     RELIABLE,
@@ -254,12 +254,6 @@ class ArmController(Node):
 
     def on_gains(self, mode, gains):
         self.loop.submit_gains(mode, gains)
-
-    def default_tolerances(self):
-        t, n = self.tolerance, self.model.n
-        path = Tolerances.uniform(n, t["path_position_tolerance"])
-        goal = Tolerances.uniform(n, t["goal_position_tolerance"], t["stopped_velocity_tolerance"])
-        return path, goal, t["goal_time_tolerance"]
 
     def trajectory_refusal(self):
         mode = self.loop.mode

@@ -1,16 +1,18 @@
 """arm_controller's ``~/follow_joint_trajectory`` action and ``~/joint_trajectory`` topic.
 
-All of this runs outside the control loop: a goal is validated here
-(arm_control.trajectory_execution.validate_goal) and handed to the loop through its buffer; a
-50 Hz pump publishes feedback from the loop's latest snapshot, forwards cancel requests, and
-finishes goals whose outcome the loop reported. A goal is started by the execute callback and
-finished by the pump (DeferredResultActionServer): nothing waits, so the one executor thread
-serves the loop's /joint_states and any number of goals.
+A goal is checked in the goal callback, as ros2_controllers' joint_trajectory_controller does
+(arm_control/goal_validation.py: cheap, no planning): a malformed one is rejected in the goal
+response, with one WARN line naming the field. An accepted goal is handed to the loop through
+its buffer; a 50 Hz pump publishes feedback from the loop's latest snapshot, forwards cancel
+requests, and finishes goals whose outcome the loop reported. A goal is started by the execute
+callback and finished by the pump (DeferredResultActionServer): nothing waits, so the one
+executor thread serves the loop's /joint_states and any number of goals.
 
-Result codes follow control_msgs (and ROS 1's joint_trajectory_controller): an invalid goal is
-accepted and then aborted with INVALID_GOAL / INVALID_JOINTS / OLD_HEADER_TIMESTAMP and a message
-naming the field, so a client learns why; a goal replaced by a newer one is aborted with
-INVALID_GOAL and "replaced by a new goal", as ros2_controllers does.
+Result codes follow control_msgs and ros2_controllers: PATH_TOLERANCE_VIOLATED and
+GOAL_TOLERANCE_VIOLATED for what only the run shows; a goal replaced by a newer one is aborted
+with INVALID_GOAL and "replaced by a new goal". A well-formed goal that the controller cannot run
+now (a mode that follows no trajectory, the driver lost, an interface mismatch) is accepted and
+aborted with INVALID_GOAL and the reason, so the client learns it (JTC, inactive, rejects it).
 """
 # The one place that names the action type: control_msgs' own (Jazzy), so MoveIt can drive us.
 from control_msgs.action import FollowJointTrajectory
@@ -18,6 +20,7 @@ from control_msgs.msg import JointTolerance  # noqa: F401  (re-exported for clie
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+from arm_control.ros.goal_parameters import GoalParameters
 from arm_control.trajectory_execution import (
     INVALID_GOAL,
     SUCCESSFUL,
@@ -26,11 +29,19 @@ from arm_control.trajectory_execution import (
     validate_goal,
 )
 
+CODE_NAMES = {-1: "INVALID_GOAL", -2: "INVALID_JOINTS", -3: "OLD_HEADER_TIMESTAMP"}
+
 PUMP_PERIOD = 0.02   # s
 
 
 def seconds(duration_or_time):
     return duration_or_time.sec + duration_or_time.nanosec * 1e-9
+
+
+def goal_from_request(request):
+    """A TrajectoryGoal of a FollowJointTrajectory goal message."""
+    return goal_from_message(request.trajectory, request.path_tolerance, request.goal_tolerance,
+                             request.goal_time_tolerance, len(request.multi_dof_trajectory.points))
 
 
 def goal_from_message(trajectory, path_tolerance=(), goal_tolerance=(), goal_time_tolerance=None,
@@ -44,7 +55,7 @@ def goal_from_message(trajectory, path_tolerance=(), goal_tolerance=(), goal_tim
         path_tolerance=tuple((t.name, t.position, t.velocity, t.acceleration) for t in path_tolerance),
         goal_tolerance=tuple((t.name, t.position, t.velocity, t.acceleration) for t in goal_tolerance),
         goal_time_tolerance=0.0 if goal_time_tolerance is None else seconds(goal_time_tolerance),
-        multi_dof_points=multi_dof_points)
+        multi_dof_points=multi_dof_points, efforts=[p.effort for p in points])
 
 
 def point(q, qd, qdd=None):
@@ -86,37 +97,61 @@ class DeferredResultActionServer(ActionServer):
 
 
 class TrajectoryInterface:
-    """The action server and the topic; ``node`` gives the model, loop, clock and defaults."""
+    """The action server and the topic; ``node`` gives the model, loop, clock and refusals."""
 
     def __init__(self, node):
         self.node = node
         self.goals = {}           # token -> goal_handle, while the goal runs
+        self.parameters = GoalParameters(node, node.model)
+        self.accepted = None      # (goal message, ResolvedGoal) from the goal callback to start()
         self.server = DeferredResultActionServer(
             node, FollowJointTrajectory, "~/follow_joint_trajectory", execute_callback=self.start,
-            goal_callback=lambda _: GoalResponse.ACCEPT, cancel_callback=lambda _: CancelResponse.ACCEPT)
+            goal_callback=self.on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT)
         node.create_subscription(JointTrajectory, "~/joint_trajectory", self.on_topic, 10)
         node.create_timer(PUMP_PERIOD, self.pump)
 
-    def resolve(self, goal):
-        """validate_goal with the node's defaults and its time base (the latest state stamp)."""
-        node = self.node
-        problem = node.trajectory_refusal()
-        if problem:
-            raise GoalRejected(INVALID_GOAL, problem)
-        return validate_goal(node.model, goal, node.loop.last_time or 0.0, *node.default_tolerances())
+    def validate(self, goal, what):
+        """validate_goal with the parameters' defaults and the loop's time base (the latest state
+        stamp); a refusal or a tolerance fallback is logged in one line."""
+        try:
+            resolved = validate_goal(self.node.model, goal, self.node.loop.last_time or 0.0,
+                                     self.parameters.defaults())
+        except GoalRejected as e:
+            self.node.get_logger().warn(f"rejected {what} ({CODE_NAMES.get(e.code, e.code)}): {e}")
+            raise
+        if resolved.warning:
+            self.node.get_logger().warn(f"{what}: {resolved.warning}")
+        return resolved
+
+    def on_goal(self, request):
+        """rclpy's goal callback: runs right before start() for the same goal, with no other
+        callback between (rclpy 7.1.6 awaits nothing in between for synchronous callbacks)."""
+        try:
+            self.accepted = (request, self.validate(goal_from_request(request), "a goal"))
+        except GoalRejected:
+            self.accepted = None
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
 
     def on_topic(self, msg):
         try:
-            self.node.loop.submit_trajectory("topic", self.resolve(goal_from_message(msg)))
-        except GoalRejected as e:
-            self.node.get_logger().warn(f"refused ~/joint_trajectory (code {e.code}): {e}")
+            resolved = self.validate(goal_from_message(msg), "~/joint_trajectory")
+        except GoalRejected:
+            return
+        problem = self.node.trajectory_refusal()
+        if problem:
+            return self.node.get_logger().warn(f"refused ~/joint_trajectory: {problem}")
+        self.submit("topic", resolved)
 
     def start(self, goal_handle):
-        request = goal_handle.request
+        request, (checked, resolved) = goal_handle.request, self.accepted or (None, None)
+        self.accepted = None
+        problem = self.node.trajectory_refusal()
         try:
-            goal = goal_from_message(request.trajectory, request.path_tolerance, request.goal_tolerance,
-                                     request.goal_time_tolerance, len(request.multi_dof_trajectory.points))
-            resolved = self.resolve(goal)
+            if problem:
+                raise GoalRejected(INVALID_GOAL, problem)
+            if checked is not request:      # not from on_goal just now: check it again
+                resolved = self.validate(goal_from_request(request), "a goal")
         except GoalRejected as e:
             self.node.get_logger().warn(f"goal refused (code {e.code}): {e}")
             goal_handle.abort()
@@ -125,6 +160,14 @@ class TrajectoryInterface:
             return
         token = bytes(goal_handle.goal_id.uuid)
         self.goals[token] = goal_handle
+        self.submit(token, resolved)
+
+    def submit(self, token, resolved):
+        """Hand a goal to the loop. A goal still waiting in its one-slot buffer (two goals between
+        two cycles) is replaced there and never reaches the loop: it is finished here."""
+        waiting = self.node.loop.inbox.trajectory
+        if waiting is not None and waiting[0] in self.goals:
+            self.finish(waiting[0], None, "replaced by a new goal")
         self.node.loop.submit_trajectory(token, resolved)
 
     def finish(self, token, code, message):

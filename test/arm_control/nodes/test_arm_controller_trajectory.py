@@ -15,6 +15,7 @@ from arm_control.trajectory_execution import (
     RUNNING,
     SUCCESSFUL,
     ActiveTrajectory,
+    GoalDefaults,
     GoalRejected,
     Tolerances,
     TrajectoryGoal,
@@ -26,7 +27,7 @@ from arm_kinematics import RobotModel
 
 MODEL = RobotModel.from_yaml(ROBOTS / "planar_3r.yaml")
 NAMES = list(MODEL.joint_names)
-DEFAULTS = (Tolerances.uniform(3), Tolerances.uniform(3, 0.01, 0.05), 0.5)
+DEFAULTS = GoalDefaults(Tolerances.of(3), Tolerances.of(3, 0.01, 0.05), 0.5)
 
 
 def goal(times, positions, velocities=(), names=NAMES, **kw):
@@ -35,7 +36,7 @@ def goal(times, positions, velocities=(), names=NAMES, **kw):
 
 
 def resolve(g, now=0.0):
-    return validate_goal(MODEL, g, now, *DEFAULTS)
+    return validate_goal(MODEL, g, now, DEFAULTS)
 
 
 @pytest.mark.parametrize("degree", [1, 3, 5])
@@ -72,18 +73,50 @@ def test_a_trajectory_starts_from_the_state_it_takes_over():
 def test_validation_codes_name_the_field():
     cases = [(goal([], []), INVALID_GOAL, "no points"),
              (goal([0.5], [[0, 0, 0]], names=["joint_1", "joint_2", "elbow"]), INVALID_JOINTS, "elbow"),
-             (goal([0.5], [[0, 0]], names=NAMES[:2]), INVALID_JOINTS, "joint_3"),
-             (goal([0.5, 0.5], [[0, 0, 0], [0, 0, 0]]), INVALID_GOAL, "strictly increasing"),
+             (goal([0.5], [[0, 0]], names=NAMES[:2]), INVALID_JOINTS, "allow_partial_joints_goal"),
+             (goal([0.5], [[0, 0, 0]], names=NAMES[:2] + NAMES[:1]), INVALID_JOINTS, "'joint_1' appears"),
+             (goal([0.5, 0.5], [[0, 0, 0], [0, 0, 0]]), INVALID_GOAL, r"points\[1\].time_from_start"),
              (goal([0.5], [[9.0, 0, 0]]), INVALID_GOAL, "joint_1"),
-             (goal([0.5], [[0.0, 0, 0]], [[0.1, 0, 0]]), INVALID_GOAL, "last point's velocities"),
-             (goal([0.5], [[0.0, 0, 0]], start_time=1.0), OLD_HEADER_TIMESTAMP, "before now")]
+             (goal([0.5], [[0, 0]]), INVALID_GOAL, r"points\[0\].positions: 2 values for 3"),
+             (goal([0.5], [[np.nan, 0, 0]]), INVALID_GOAL, "positions of joint_1 is not finite"),
+             (goal([0.5], [[0.0, 0, 0]], [[0.1, 0, 0]]), INVALID_GOAL, "not zero"),
+             (goal([0.5], [[0.0, 0, 0]], efforts=[[1.0, 0, 0]]), INVALID_GOAL, "effort"),
+             (goal([0.5], [[0.0, 0, 0]], start_time=1.0), OLD_HEADER_TIMESTAMP, "before now"),
+             (goal([0.5], [[0.0, 0, 0]], path_tolerance=(("joint_1", np.nan, 0, 0),)), INVALID_GOAL, "NaN")]
     for g, code, text in cases:
         with pytest.raises(GoalRejected, match=text) as caught:
-            validate_goal(MODEL, g, 2.0, *DEFAULTS)
+            validate_goal(MODEL, g, 2.0, DEFAULTS)
         assert caught.value.code == code
     tolerant = resolve(goal([0.5], [[0, 0, 0]], path_tolerance=(("joint_2", 0.1, 0.0, 0.0),
                                                                  ("joint_3", -1.0, 0.0, 0.0))))
     assert tolerant.path.position.tolist() == [np.inf, 0.1, np.inf]
+
+
+def test_an_illegal_tolerance_falls_back_to_the_defaults_as_the_jtc():
+    """tolerances.hpp get_segment_tolerances: an unknown joint or a negative value other than -1
+    anywhere makes the whole goal run with the defaults (and a warning), -1 s of goal time waits
+    for ever, 0 keeps the default."""
+    for entries, why in (((("joint_2", 0.1, 0.0, 0.0), ("elbow", 0.1, 0.0, 0.0)), "'elbow' does not exist"),
+                         ((("joint_2", 0.1, 0.0, 0.0), ("joint_3", -0.5, 0.0, 0.0)), "-0.5")):
+        g = resolve(goal([0.5], [[0, 0, 0]], path_tolerance=entries, goal_time_tolerance=2.0))
+        assert why in g.warning and g.path is DEFAULTS.path and g.goal_time_tolerance == 0.5
+    assert resolve(goal([0.5], [[0, 0, 0]], goal_time_tolerance=-1.0)).goal_time_tolerance == np.inf
+    assert resolve(goal([0.5], [[0, 0, 0]], goal_time_tolerance=-2.0)).warning
+    assert resolve(goal([0.5], [[0, 0, 0]], goal_time_tolerance=0.0)).goal_time_tolerance == 0.5
+
+
+def test_a_partial_goal_holds_the_joints_it_leaves_out():
+    partial = GoalDefaults(DEFAULTS.path, DEFAULTS.goal, 0.5, allow_partial=True)
+    g = validate_goal(MODEL, goal([0.5], [[0.3]], names=["joint_2"]), 0.0, partial)
+    assert g.given.tolist() == [False, True, False]
+    q = np.array([0.1, -0.2, 0.25])
+    active = ActiveTrajectory(g, 1.0, q, np.zeros(3), np.zeros(3))
+    for t in (1.0, 1.2, 1.5, 2.0):
+        p = active.sample(t)[0]
+        assert p[0] == q[0] and p[2] == q[2]
+    assert active.hold_end[0].tolist() == [0.1, 0.3, 0.25]
+    with pytest.raises(GoalRejected, match="joint_names is empty"):
+        validate_goal(MODEL, goal([0.5], [[]], names=[]), 0.0, partial)
 
 
 def test_tolerances_decide_the_outcome():
@@ -99,6 +132,19 @@ def test_tolerances_decide_the_outcome():
     assert check_tolerances(active, 1.2, end, np.array([0.33, 0, 0]), zero, NAMES)[0] == RUNNING
     late = check_tolerances(active, 1.6, end, np.array([0.33, 0, 0]), zero, NAMES)
     assert late[0] == GOAL_TOLERANCE_VIOLATED
+    forever = ActiveTrajectory(resolve(goal([1.0], [[0.3, 0.0, 0.0]], goal_time_tolerance=-1.0)), 0.0,
+                               np.zeros(3), zero, zero)
+    assert check_tolerances(forever, 1e6, end, np.array([0.33, 0, 0]), zero, NAMES)[0] == RUNNING
+
+
+def test_the_first_sample_is_path_checked_even_past_the_end():
+    """JTC checks the path tolerance of the first sample always (test_no_time_from_start_state_
+    tolerance_fail): a single point at t = 0 the arm is not at is a path violation."""
+    g = resolve(goal([0.0], [[0.3, 0.0, 0.0]], path_tolerance=(("joint_1", 0.01, 0.0, 0.0),)))
+    active = ActiveTrajectory(g, 0.0, np.zeros(3), np.zeros(3), np.zeros(3))
+    desired = active.sample(0.0)
+    code, _ = check_tolerances(active, 0.0, desired, np.zeros(3), np.zeros(3), NAMES)
+    assert code == PATH_TOLERANCE_VIOLATED
 
 
 def test_the_loop_replaces_cancels_and_refuses_bad_states():
