@@ -1,22 +1,17 @@
-"""~/follow_joint_trajectory semantics with real processes (lockstep): every invalid goal gets its
-control_msgs code, a new goal replaces a running one without a jump in the reference, cancel
-holds, an emergency stop mid-motion ends the goal with PATH_TOLERANCE_VIOLATED."""
+"""~/follow_joint_trajectory semantics with real processes (lockstep): every malformed goal is
+rejected in the goal response with a log line naming the field (as ros2_controllers' JTC), a new
+goal replaces a running one without a jump in the reference, cancel holds, an emergency stop
+mid-motion ends the goal with PATH_TOLERANCE_VIOLATED."""
 import numpy as np
 from arm_interfaces.msg import ControllerState
 from closed_loop_rig import LOCKSTEP, PUMA, Q0, Rig, duration, trajectory_message
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
-from arm_control.ros.trajectory_action import JointTolerance
+from arm_control.ros.trajectory_action import FollowJointTrajectory, JointTolerance
 from arm_control.trajectory.limits import JointLimits
 from arm_control.trajectory.planner import plan
 from arm_control.trajectory.records import JointState
-from arm_control.trajectory_execution import (
-    INVALID_GOAL,
-    INVALID_JOINTS,
-    OLD_HEADER_TIMESTAMP,
-    PATH_TOLERANCE_VIOLATED,
-    SUCCESSFUL,
-)
+from arm_control.trajectory_execution import INVALID_GOAL, PATH_TOLERANCE_VIOLATED, SUCCESSFUL
 from arm_kinematics import RobotModel
 
 MODEL = RobotModel.from_yaml(PUMA)
@@ -39,33 +34,46 @@ def references(controller_states):
     return np.array([m.reference.positions for m in controller_states])
 
 
-def test_each_invalid_goal_gets_its_code(ros):
+def offer(rig, trajectory, path_tolerance=()):
+    """Send a goal that may be rejected; its handle (handle.accepted says which)."""
+    goal = FollowJointTrajectory.Goal(trajectory=trajectory, path_tolerance=list(path_tolerance))
+    future = rig.action.send_goal_async(goal)
+    rig.ros.spin_until(future.done, 30.0, "the goal response")
+    return future.result()
+
+
+def test_each_malformed_goal_is_rejected_naming_the_field(ros):
     rig = Rig(ros)
     old = one_point(NAMES, Q0)
     old.header.stamp.sec = 0
     old.header.stamp.nanosec = 100_000_000     # 0.1 s + 0.5 s: ended before now (> 0.6 s)
     rig.wait_until(0.7)
     bad = {
-        "no points": (JointTrajectory(joint_names=NAMES), INVALID_GOAL),
-        "unknown joint": (one_point(NAMES[:5] + ["elbow"], Q0), INVALID_JOINTS),
-        "missing joint": (one_point(NAMES[:5], Q0[:5]), INVALID_JOINTS),
-        "duplicate joint": (one_point(NAMES[:5] + NAMES[:1], Q0), INVALID_JOINTS),
-        "outside the limits": (one_point(NAMES, [9.0] + Q0[1:]), INVALID_GOAL),
-        "wrong size": (one_point(NAMES, Q0[:4]), INVALID_GOAL),
-        "not finite": (one_point(NAMES, [float("nan")] + Q0[1:]), INVALID_GOAL),
-        "ended in the past": (old, OLD_HEADER_TIMESTAMP),
+        "no points": (JointTrajectory(joint_names=NAMES), "points: the trajectory has no points"),
+        "unknown joint": (one_point(NAMES[:5] + ["elbow"], Q0), "unknown joint 'elbow'"),
+        "missing joint": (one_point(NAMES[:5], Q0[:5]), "allow_partial_joints_goal is false"),
+        "duplicate joint": (one_point(NAMES[:5] + NAMES[:1], Q0), "'joint_1' appears twice"),
+        "outside the limits": (one_point(NAMES, [9.0] + Q0[1:]), "outside its limits"),
+        "wrong size": (one_point(NAMES, Q0[:4]), "points[0].positions: 4 values for 6"),
+        "not finite": (one_point(NAMES, [float("nan")] + Q0[1:]), "positions of joint_1 is not finite"),
+        "ended in the past": (old, "header.stamp"),
     }
     times = one_point(NAMES, Q0, 0.5)
     times.points.append(JointTrajectoryPoint(positions=Q0, time_from_start=duration(0.5)))
-    bad["time not increasing"] = (times, INVALID_GOAL)
-    for label, (trajectory, code) in bad.items():
-        result = rig.result(rig.send(trajectory))
-        print(f"\n{label}: code {result.error_code}: {result.error_string}")
-        assert result.error_code == code, (label, result.error_string)
-        assert result.error_string
+    bad["time not increasing"] = (times, "points[1].time_from_start")
+    for label, (trajectory, field) in bad.items():
+        handle = offer(rig, trajectory)
+        assert not handle.accepted, label
+        ros.spin_until(lambda field=field: field in rig.controller.log(), 10.0, f"the log line of {field}")
+        line = next(x for x in rig.controller.log().splitlines() if field in x)
+        print(f"\n{label}: {line}")
+        assert "WARN" in line and "rejected a goal" in line
+    # A tolerance for a joint that does not exist: JTC runs the goal with the default tolerances.
     tolerance = [JointTolerance(name="elbow", position=0.1)]
-    result = rig.result(rig.send(one_point(NAMES, Q0), path_tolerance=tolerance))
-    assert result.error_code == INVALID_GOAL and "elbow" in result.error_string
+    handle = offer(rig, one_point(NAMES, Q0), path_tolerance=tolerance)
+    assert handle.accepted
+    assert rig.result(handle).error_code == SUCCESSFUL
+    assert "joint 'elbow' does not exist: using the default tolerances" in rig.controller.log()
     # And a valid one still works afterwards (stamp 0: start now).
     result = rig.result(rig.send(one_point(NAMES, [0.1] + Q0[1:])))
     assert result.error_code == SUCCESSFUL, result.error_string
