@@ -7,8 +7,9 @@ planning): a goal it refuses is rejected in the goal response, with one log line
 ``~/joint_trajectory``). JTC's checks come first and in JTC's order (joint_trajectory_controller.cpp,
 ``validate_trajectory_msg``), so a goal with several faults is refused for the one JTC names;
 then the suite's own, which JTC does not have: a joint named twice, non-finite values, a first
-time_from_start below 0, positions outside the joint limits, a field given on some points only,
-multi-DOF points, effort fields (the laws compute their own torque).
+time_from_start below 0, positions outside the joint limits, velocities or accelerations beyond
+theirs, a field given on some points only, multi-DOF points, effort fields (the laws compute their
+own torque).
 
 Tolerances follow JTC's ``get_segment_tolerances`` (tolerances.hpp): a goal's value > 0 sets
 the joint's tolerance, 0 keeps the default, -1 erases it (not checked); an unknown joint or any
@@ -24,6 +25,7 @@ import numpy as np
 SUCCESSFUL, INVALID_GOAL, INVALID_JOINTS, OLD_HEADER_TIMESTAMP = 0, -1, -2, -3
 PATH_TOLERANCE_VIOLATED, GOAL_TOLERANCE_VIOLATED = -4, -5
 FLOAT_EPSILON = float(np.finfo(np.float32).eps)   # JTC's "zero" (end velocity, the -1 of a tolerance)
+LIMIT_MARGIN = 1.01       # a point's velocity or acceleration may pass its limit by a planner's rounding
 
 
 @dataclass
@@ -188,8 +190,16 @@ def _suite_checks(model, goal):
         raise GoalRejected(INVALID_GOAL, f"points[{k}].positions: joint {model.joint_names[j]} = "
                            f"{positions[k, j]:.6g} is outside its limits [{model.lower[j]:.6g}, "
                            f"{model.upper[j]:.6g}]")
-    return (times, positions, model_order(fields[1], 0.0), model_order(fields[2], 0.0),
-            None if given.all() else given)
+    velocities, accelerations = model_order(fields[1], 0.0), model_order(fields[2], 0.0)
+    for what, values, limits in (("velocities", velocities, model.velocity_limits),
+                                 ("accelerations", accelerations, model.acceleration_limits)):
+        above = None if values is None else np.abs(values) > LIMIT_MARGIN * limits
+        if above is not None and above.any():
+            k, j = np.argwhere(above)[0]
+            raise GoalRejected(INVALID_GOAL, f"points[{k}].{what}: joint {model.joint_names[j]} = "
+                               f"{values[k, j]:.6g} is beyond its limit {limits[j]:.6g} (the robot's "
+                               "limits, or the joint_limits file's)")
+    return times, positions, velocities, accelerations, None if given.all() else given
 
 
 class _Fallback(Exception):
