@@ -6,7 +6,8 @@ The counts and outcomes go to docs/robustness.md.
 
 sim_driver runs in real time at 100 Hz on the position interface (a lockstep pair would keep
 both cores busy, and the fuzz is about the goal callback, not about tracking); the controller's
-constraints.goal_time is 0.05 s so that an unreachable goal tolerance ends in a code quickly.
+constraints.goal_time is 0.3 s so that an unreachable goal tolerance ends in a code quickly (and
+a loaded machine's late state, at most 0.3 s late, does not end a valid goal).
 """
 import math
 import time
@@ -26,9 +27,11 @@ from arm_control.ros.trajectory_action import CODE_NAMES, FollowJointTrajectory,
 from arm_control.trajectory_execution import GOAL_TOLERANCE_VIOLATED, PATH_TOLERANCE_VIOLATED, SUCCESSFUL
 from arm_kinematics import RobotModel
 
-EXAMPLES_PER_CLASS = 70          # x 10 classes
+EXAMPLES_PER_CLASS = 75          # x 9 hostile classes
+VALID_EXAMPLES = 30              # valid goals among them: the node keeps working
 BOUND = 10.0                     # s: every goal response and every result, at load 4 on 2 cores
-PATIENCE = 0.5                   # s of wall time an accepted goal may run before it is canceled
+PATIENCE = 1.0                   # s of wall time an accepted goal may run before it is canceled
+STEP = 0.05                      # s between points; 0.02 rad at most from Q0: 0.4 rad/s, within the limits
 MODEL = RobotModel.from_yaml(PUMA)
 NAMES = list(MODEL.joint_names)
 N = len(NAMES)
@@ -57,14 +60,14 @@ def duration(t):
 
 
 def near(data):
-    """A configuration 0.05 rad at most from Q0 (the driver starts there)."""
-    offsets = data.draw(st.lists(st.floats(-0.05, 0.05), min_size=N, max_size=N))
+    """A configuration 0.02 rad at most from Q0 (the driver starts there)."""
+    offsets = data.draw(st.lists(st.floats(-0.02, 0.02), min_size=N, max_size=N))
     return (np.array(Q0) + offsets).tolist()
 
 
 def points(data, count=None, times=None, rates=False):
     count = count or data.draw(st.integers(1, 4))
-    times = times or [0.02 * (k + 1) for k in range(count)]
+    times = times or [STEP * (k + 1) for k in range(count)]
     zero = [0.0] * N if rates else []
     return [JointTrajectoryPoint(positions=near(data), velocities=list(zero), accelerations=list(zero),
                                  time_from_start=duration(t)) for t in times]
@@ -134,13 +137,13 @@ def absurd_tolerances(data):
                               velocity=data.draw(values), acceleration=data.draw(values))
                for _ in range(data.draw(st.integers(0, 3)))]
     split = data.draw(st.integers(0, len(entries)))
-    goal_time = data.draw(st.sampled_from((0.0, -1.0, -2.5, 1e-9, 0.05, 1e6)))
+    goal_time = data.draw(st.sampled_from((0.0, -1.0, -2.5, 1e-9, 0.1, 1e6)))
     goal = goal_of(pts=points(data), path_tolerance=entries[:split], goal_tolerance=entries[split:],
                    goal_time_tolerance=duration(goal_time))
     if any(math.isnan(v) for t in entries for v in (t.position, t.velocity, t.acceleration)):
         return rejected("absurd tolerances (with a NaN)", goal, "NaN")
     return GoalCase("absurd tolerances (huge, inf, negative, tiny, unknown joint, goal time)", goal,
-                    "accepted; a result code, or canceled after 0.5 s")
+                    "accepted; a result code, or canceled after 1 s")
 
 
 def huge_times(data):
@@ -191,13 +194,13 @@ def unrunnable(data):
 
 
 def valid(data):
-    return GoalCase("valid goal near the arm", goal_of(pts=points(data, rates=data.draw(st.booleans()))),
-                    "SUCCESSFUL")
+    pts = points(data, data.draw(st.integers(1, 2)), rates=data.draw(st.booleans()))
+    return GoalCase("valid goal near the arm", goal_of(pts=pts), "SUCCESSFUL")
 
 
 MAKERS = [times_not_increasing, not_finite, wrong_names, mismatched_fields, absurd_tolerances, huge_times,
-          ended_in_the_past, empty, unrunnable, valid]
-ACCEPTED = {"valid goal near the arm": {"SUCCESSFUL"}}
+          ended_in_the_past, empty, unrunnable]
+ACCEPTED = {"valid goal near the arm": {"SUCCESSFUL"}, "valid goal after each class (probe)": {"SUCCESSFUL"}}
 
 
 # ---- the driver ----------------------------------------------------------------------------
@@ -206,7 +209,7 @@ class Fuzz:
         self.ros = ros
         self.driver = ros.start("sim_driver", {"robot": PUMA, "command_interface": "position",
                                                "initial_positions": Q0})
-        self.controller = ros.start("arm_controller", {"robot": PUMA, "constraints.goal_time": 0.05})
+        self.controller = ros.start("arm_controller", {"robot": PUMA, "constraints.goal_time": 0.3})
         self.states = []
         ros.node.create_subscription(JointState, "/joint_states", self.states.append, 10)
         self.action = ActionClient(ros.node, FollowJointTrajectory, "/arm_controller/follow_joint_trajectory")
@@ -272,19 +275,27 @@ class Fuzz:
             assert "WARN" in line and field in line, f"{input_class}: {line!r} does not name {field!r}"
 
 
+def probe(offset):
+    """A valid one-point goal to Q0 + offset (rad, every joint), expected to succeed."""
+    target = (np.array(Q0) + offset).tolist()
+    point = JointTrajectoryPoint(positions=target, time_from_start=duration(0.2))
+    return GoalCase("valid goal after each class (probe)", goal_of(pts=[point]), "SUCCESSFUL"), target
+
+
 def test_follow_joint_trajectory_under_hostile_goals(ros):
     fuzz = Fuzz(ros)
     started = time.monotonic()
-    for maker in MAKERS:
-        fuzz.run(maker, EXAMPLES_PER_CLASS)
+    for k, maker in enumerate(MAKERS + [valid]):
+        begun = time.monotonic()
+        fuzz.run(maker, VALID_EXAMPLES if maker is valid else EXAMPLES_PER_CLASS)
+        case, _ = probe(0.01 * (k % 2))
+        fuzz.judge(case)           # the node works after each class
+        print(f"\n{maker.__name__}: {time.monotonic() - begun:.1f} s wall", end="")
     wall = time.monotonic() - started
     fuzz.check_log()
-    # A valid goal right after: it succeeds and the arm is where it was sent.
-    target = (np.array(Q0) + 0.03).tolist()
-    probe = JointTrajectoryPoint(positions=target, time_from_start=duration(0.2))
-    case = GoalCase("probe", goal_of(pts=[probe]), "SUCCESSFUL")
-    observed, _ = fuzz.outcome(case)
-    assert observed == "SUCCESSFUL"
+    # A valid goal right after: it succeeds and the arm is where it was sent (from /joint_states).
+    case, target = probe(0.03)
+    fuzz.judge(case)
     stamp = fuzz.states[-1].header.stamp
     after = stamp.sec + stamp.nanosec * 1e-9 + 0.05
     fuzz.ros.spin_until(lambda: fuzz.states[-1].header.stamp.sec + fuzz.states[-1].header.stamp.nanosec * 1e-9

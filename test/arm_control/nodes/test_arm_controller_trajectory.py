@@ -80,6 +80,8 @@ def test_validation_codes_name_the_field():
              (goal([0.5], [[0, 0]]), INVALID_GOAL, r"points\[0\].positions: 2 values for 3"),
              (goal([0.5], [[np.nan, 0, 0]]), INVALID_GOAL, "positions of joint_1 is not finite"),
              (goal([0.5], [[0.0, 0, 0]], [[0.1, 0, 0]]), INVALID_GOAL, "not zero"),
+             (goal([0.5, 1.0], [[0.0, 0, 0]] * 2, [[0, 1e300, 0], [0, 0, 0]]), INVALID_GOAL,
+              r"points\[0\].velocities: joint joint_2 = 1e\+300 is beyond its limit"),
              (goal([0.5], [[0.0, 0, 0]], efforts=[[1.0, 0, 0]]), INVALID_GOAL, "effort"),
              (goal([0.5], [[0.0, 0, 0]], start_time=1.0), OLD_HEADER_TIMESTAMP, "before now"),
              (goal([0.5], [[0.0, 0, 0]], path_tolerance=(("joint_1", np.nan, 0, 0),)), INVALID_GOAL, "NaN")]
