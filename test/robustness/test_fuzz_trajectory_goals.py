@@ -27,8 +27,8 @@ from arm_control.ros.trajectory_action import CODE_NAMES, FollowJointTrajectory,
 from arm_control.trajectory_execution import GOAL_TOLERANCE_VIOLATED, PATH_TOLERANCE_VIOLATED, SUCCESSFUL
 from arm_kinematics import RobotModel
 
-EXAMPLES_PER_CLASS = 75          # x 9 hostile classes
-VALID_EXAMPLES = 30              # valid goals among them: the node keeps working
+# goals per class: 80 of each rejected class, 50 of each accepted one (they run: 4x the time)
+REJECTED_EXAMPLES, ACCEPTED_EXAMPLES, VALID_EXAMPLES = 80, 50, 30
 BOUND = 10.0                     # s: every goal response and every result, at load 4 on 2 cores
 PATIENCE = 1.0                   # s of wall time an accepted goal may run before it is canceled
 STEP = 0.05                      # s between points; 0.02 rad at most from Q0: 0.4 rad/s, within the limits
@@ -132,10 +132,13 @@ def mismatched_fields(data):
 
 
 def absurd_tolerances(data):
-    values = st.sampled_from((1e300, math.inf, -math.inf, -1.0, -0.5, 0.0, 1e-300, 1e-9, -1e300, math.nan))
-    entries = [JointTolerance(name=data.draw(st.sampled_from(NAMES) | ODD_NAMES), position=data.draw(values),
-                              velocity=data.draw(values), acceleration=data.draw(values))
-               for _ in range(data.draw(st.integers(0, 3)))]
+    values = st.sampled_from((1e300, math.inf, -1.0, 0.0, 1e-300, 1e-9, 0.0, -math.inf, -0.5, -1e300,
+                              math.nan))
+
+    def name():     # one in five not a joint (which drops all the goal's tolerances, as JTC)
+        return data.draw(ODD_NAMES if data.draw(st.integers(0, 4)) == 0 else st.sampled_from(NAMES))
+    entries = [JointTolerance(name=name(), position=data.draw(values), velocity=data.draw(values),
+                              acceleration=data.draw(values)) for _ in range(data.draw(st.integers(0, 3)))]
     split = data.draw(st.integers(0, len(entries)))
     goal_time = data.draw(st.sampled_from((0.0, -1.0, -2.5, 1e-9, 0.1, 1e6)))
     goal = goal_of(pts=points(data), path_tolerance=entries[:split], goal_tolerance=entries[split:],
@@ -287,7 +290,8 @@ def test_follow_joint_trajectory_under_hostile_goals(ros):
     started = time.monotonic()
     for k, maker in enumerate(MAKERS + [valid]):
         begun = time.monotonic()
-        fuzz.run(maker, VALID_EXAMPLES if maker is valid else EXAMPLES_PER_CLASS)
+        fuzz.run(maker, VALID_EXAMPLES if maker is valid else ACCEPTED_EXAMPLES
+                 if maker in (absurd_tolerances, huge_times) else REJECTED_EXAMPLES)
         case, _ = probe(0.01 * (k % 2))
         fuzz.judge(case)           # the node works after each class
         print(f"\n{maker.__name__}: {time.monotonic() - begun:.1f} s wall", end="")
