@@ -43,8 +43,6 @@ class Tolerances:
             return np.where(v > 0.0, v, np.inf)
         return cls(value(position), value(velocity), value(acceleration))
 
-    uniform = of
-
     def copy(self):
         return Tolerances(self.position.copy(), self.velocity.copy(), self.acceleration.copy())
 

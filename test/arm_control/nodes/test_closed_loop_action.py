@@ -178,3 +178,18 @@ def test_an_emergency_stop_mid_motion_violates_the_path_tolerance(ros):
     print(f"braked from {rig.states[first_braked][0]:.3f} s, released at {t_release:.3f} s: "
           f"drift over 0.5 s {drift:.2e} rad")
     assert drift < 2e-3
+
+
+def test_two_goals_sent_at_once_each_get_a_result(ros):
+    """The loop takes goals through a one-slot buffer at its next cycle: a goal still waiting
+    there when the next one comes never reaches the loop. It is aborted "replaced by a new goal"
+    at once (before, it got no result at all: its client waited for ever)."""
+    rig = Rig(ros)
+    away = (np.array(Q0) + 0.1).tolist()
+    goals = [FollowJointTrajectory.Goal(trajectory=one_point(NAMES, q)) for q in (away, Q0)]
+    sent = [rig.action.send_goal_async(g) for g in goals]      # no spin between: one burst
+    ros.spin_until(lambda: all(f.done() for f in sent), 30.0, "both goal responses")
+    first, second = (rig.result(f.result(), timeout=60.0) for f in sent)
+    print(f"\nfirst: {first.error_code} {first.error_string}; second: {second.error_code}")
+    assert first.error_code == INVALID_GOAL and "replaced" in first.error_string
+    assert second.error_code == SUCCESSFUL, second.error_string
