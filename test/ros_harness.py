@@ -6,6 +6,7 @@ are printed when a test fails; every process is stopped (SIGINT, then SIGKILL) a
 an unclean exit (a node that crashes or hangs while stopping, or dies unnoticed during the test)
 fails the test with the node's name, exit code and the tail of its log.
 """
+import ctypes
 import os
 import signal
 import subprocess
@@ -24,6 +25,18 @@ def pick_domain_id():
     if "ARM_TEST_DOMAIN_ID" in os.environ:
         return int(os.environ["ARM_TEST_DOMAIN_ID"])
     return 1 + (os.getpid() % 101)
+
+
+PR_SET_PDEATHSIG = 1
+_LIBC = ctypes.CDLL(None, use_errno=True) if sys.platform.startswith("linux") else None
+
+
+def die_with_the_test():
+    """In the child, before exec: SIGTERM when the test process dies, so a test run killed by a
+    timeout or a signal leaves no node behind on its domain (an orphan once kept a driver braked
+    by an e-stop test answering the next run's goals)."""
+    if _LIBC is not None:
+        _LIBC.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 STOP_GRACE = 10.0   # s from SIGINT to exit; rclpy nodes need well under 1 s here
@@ -116,7 +129,8 @@ class RosGraph:
         log_path = os.path.join(self.log_dir, f"{executable}-{len(self.processes)}.log")
         log = open(log_path, "w")
         popen = WatchedPopen(cmd, env=dict(self.env, **(env or {})), stdout=log,
-                             stderr=subprocess.STDOUT, start_new_session=True)
+                             stderr=subprocess.STDOUT, start_new_session=True,
+                             preexec_fn=die_with_the_test)
         log.close()
         proc = NodeProcess(executable, popen, log_path)
         self.processes.append(proc)

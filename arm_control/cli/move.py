@@ -60,6 +60,13 @@ def seconds_message(t):
     return Duration(sec=int(t // 1), nanosec=min(999_999_999, int(round((t % 1) * 1e9))))
 
 
+def check_limits(option, q, model):
+    for name, value, low, high in zip(model.joint_names, q, model.lower, model.upper, strict=True):
+        if not low <= value <= high:
+            raise CliError(f"{option}: {name} = {value:g} is outside its limits [{low:g}, {high:g}] "
+                           "(the controller rejects such a goal)", FAILED)
+
+
 def result_name(code):
     from control_msgs.action import FollowJointTrajectory
     for name in dir(FollowJointTrajectory.Result):
@@ -81,9 +88,12 @@ def run(args):
     joint_words(args.to, "--to")
     with session(args) as suite:
         action = suite.name(ACTION)
-        names = list(suite.robot().model.joint_names)
+        model = suite.robot().model
+        names = list(model.joint_names)
         points = [full_point(v, "--via", names) for v in args.via or []]
         points.append(full_point(args.to, "--to", names))
+        for option, q in zip(["--via"] * (len(points) - 1) + ["--to"], points, strict=True):
+            check_limits(option, q, model)      # the controller would reject it; say which joint here
         times = [args.duration * (k + 1) / len(points) for k in range(len(points))]
         trajectory = JointTrajectory(joint_names=names, points=[   # stamp 0: start now
             JointTrajectoryPoint(positions=q, time_from_start=seconds_message(t))

@@ -45,9 +45,9 @@ def test_goal_feedback_result_set_mode_and_parameters_on_each_executor(ros, exec
 
     answer = set_mode(rig, "joint_pd")
     assert answer.success and answer.previous_mode == "computed_torque", answer.message
-    assert set_parameters(rig, "arm_controller", {"goal_time_tolerance": 2.0}) == [(True, "")]
+    assert set_parameters(rig, "arm_controller", {"constraints.goal_time": 2.0}) == [(True, "")]
     values = ros.call(ros.node.create_client(GetParameters, "/arm_controller/get_parameters"),
-                      GetParameters.Request(names=["goal_time_tolerance"])).values
+                      GetParameters.Request(names=["constraints.goal_time"])).values
     assert values[0].double_value == 2.0
     before = len(rig.states)
     ros.spin_until(lambda: len(rig.states) > before + 50, 60.0, "the loop running after the calls")

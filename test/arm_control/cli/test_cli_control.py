@@ -41,7 +41,7 @@ def test_move_mode_estop_on_the_closed_loop_rig(ros):
                    "/joint_states at the target")
     outside = no_traceback(run_cli(ros.env, "move", "--to", "9.0", *words(Q0[1:]), "--duration", "1",
                                    "--timeout", "30"))
-    assert outside.returncode == 1 and "INVALID_GOAL" in outside.stderr, outside.stderr
+    assert outside.returncode == 1 and "joint_1 = 9 is outside its limits" in outside.stderr, outside.stderr
     # --via then --to, --no-wait: exits once accepted; the arm gets there on its own.
     via = [0.4, -0.6, 0.2, 0.3, 0.3, 0.2]     # off the straight line TARGET -> Q0
     sent = run_cli(ros.env, "move", "--via", *words(via), "--to", *words(Q0), "--duration", "1.0",

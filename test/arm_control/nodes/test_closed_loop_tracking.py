@@ -56,7 +56,8 @@ def test_computed_torque_stays_bounded_with_a_10_percent_mass_error(ros):
 
 
 def test_pd_plus_gravity_on_the_same_move_for_comparison(ros):
-    result, rms, peak = track(ros, {"mode": "joint_pd", "goal_position_tolerance": 0.1},
+    loose_goal = {f"constraints.{j}.goal": 0.1 for j in RobotModel.from_yaml(PUMA).joint_names}
+    result, rms, peak = track(ros, {"mode": "joint_pd", **loose_goal},
                               "PD + gravity (kp 400 N·m/rad, kv 40 N·m·s/rad)")
     assert peak < 0.5, "PD + gravity stays stable"
     assert result.error_code == SUCCESSFUL, result.error_string
