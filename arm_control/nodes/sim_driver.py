@@ -7,7 +7,10 @@ tool exerts on the contact planes, in the tool frame, optionally with seeded Gau
 ``~/status`` (diagnostic_msgs/DiagnosticStatus, transient local: running / braked / emergency
 stop, with the reason and the count of skipped physics steps), serves ``~/reset`` (joints back
 to their initial positions, brakes engaged; time goes on), ``~/emergency_stop`` and
-``~/release`` (std_srvs/Trigger).
+``~/release`` (std_srvs/Trigger). With ``publish_off_chain_joints``, /joint_states also carry the
+URDF's joints off the chain (arm_control.held_joints), after the chain's, and
+``~/gripper_command`` (std_msgs/Float64: a position in rad | m within the limits) moves the
+driven ones (the non-mimic off-chain joints: a gripper's fingers) at their velocity limit.
 
 Time: ``realtime`` steps the physics in fixed steps of 1/physics_rate against the wall clock,
 the steps due since the last tick run in one batch per /joint_states period (stamps from the
@@ -28,8 +31,10 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState as JointStateMsg
+from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
+from arm_control.held_joints import GripperCommandError
 from arm_control.nodes.sim_driver_parameters import PARAMETERS, checked_disturbance, declare_driver_parameters
 from arm_control.ros.message_buffers import StateMessages
 from arm_control.simulation import CommandError, DynamicJointSimulator, KinematicJointSimulator
@@ -79,6 +84,10 @@ class SimDriver(Node):
         self.create_service(Trigger, "~/emergency_stop", self.on_emergency_stop)
         self.create_service(Trigger, "~/release", self.on_release)
         self.messages = StateMessages(self.model, p.command_interface == "effort")
+        self.held = p.held
+        if self.held:
+            self.messages.state.name = self.joint_names + self.held.names
+            self.create_subscription(Float64, "~/gripper_command", self.on_gripper_command, RELIABLE)
         self.last_command_time = None
         self.commanded = False          # a command was accepted since start-up (or the last reset)
         self.stepped_stamp = None       # lockstep: the stamp of the last command stepped for
@@ -171,8 +180,16 @@ class SimDriver(Node):
         response.success, response.message = True, "released: the joints follow their commands"
         return response
 
+    def on_gripper_command(self, msg):
+        try:
+            self.held.command(msg.data, self.sim.time)
+        except GripperCommandError as e:
+            self.get_logger().warn(f"rejected ~/gripper_command: {e}", throttle_duration_sec=1.0)
+
     def on_reset(self, request, response):
         self.sim.reset()
+        if self.held:
+            self.held.reset(self.sim.time)
         self.last_command_time = None
         self.commanded = False
         self.report_initial_hold("reset")
@@ -280,7 +297,14 @@ class SimDriver(Node):
         wrench_T = self.sensor.measure(self.sim.measure_contact())      # drawn always: seeded noise
         if self.wrench_pub.get_subscription_count():
             self.wrench_pub.publish(m.wrench(stamp, wrench_T))
-        self.state_pub.publish(m.joint_state(stamp, self.sim.state))
+        msg = m.joint_state(stamp, self.sim.state)
+        if self.held:           # the joints off the chain after the chain's (lists kept between moves)
+            self.held.advance(self.sim.time)
+            msg.position.extend(self.held.position_list)
+            msg.velocity.extend(self.held.velocity_list)
+            if m.with_effort:
+                msg.effort.extend(self.held.effort_list)
+        self.state_pub.publish(msg)
 
 
 def main(args=None):

@@ -5,7 +5,9 @@ import numpy as np
 from rclpy.parameter import Parameter as RosParameter
 
 from arm_control.contact import ForceSensor, planes_from_parameters
+from arm_control.held_joints import HeldJoints
 from arm_control.simulation import COMMAND_INTERFACES, check_positions
+from arm_kinematics.robot_tree import tree_from_urdf
 from arm_ros.common import ROBOT_PARAMETERS, Parameter, declare_parameters, declare_robot
 
 ParameterType = RosParameter.Type
@@ -36,6 +38,7 @@ class DriverParameters:
     sensor: ForceSensor
     disturbance_torque: np.ndarray | None
     disturbance_wrench_B: np.ndarray | None
+    held: HeldJoints | None         # the joints off the chain it publishes, None = none
 
 
 def _array(name, description, read_only=True):
@@ -75,6 +78,10 @@ PARAMETERS = ROBOT_PARAMETERS + (
               "component of /ft_sensor/wrench", "N·m", 0.0, 1000.0, read_only=True),
     Parameter("ft_noise_seed", 0, "Seed of the force sensor's noise generator", "", 0, 2**31 - 1,
               read_only=True),
+    Parameter("publish_off_chain_joints", False, "Publish the URDF's movable joints off the base-tip "
+              "chain (a gripper's fingers) in joint_states after the chain's, held at rest (0, or "
+              "mid-range where 0 is within 10 % of a limit) and moved by ~/gripper_command",
+              read_only=True),
     _array("disturbance_torque", "Effort interface: constant disturbance added to each joint's motor "
            "torque, in the model's joint order [N·m | N]; empty = none; may change at run time",
            read_only=False),
@@ -98,7 +105,14 @@ def declare_driver_parameters(node):
     return DriverParameters(model, p.publish_rate, p.physics_rate, p.command_interface, p.time_mode,
                             p.lockstep_period or 1.0 / p.publish_rate, p.command_timeout, q0, planes, sensor,
                             checked_disturbance("disturbance_torque", values("disturbance_torque"), model.n),
-                            checked_disturbance("disturbance_wrench", values("disturbance_wrench"), 6))
+                            checked_disturbance("disturbance_wrench", values("disturbance_wrench"), 6),
+                            held_joints(node.robot_urdf, model) if p.publish_off_chain_joints else None)
+
+
+def held_joints(urdf, model):
+    """The off-chain joints of the URDF the model came from; None when it has none."""
+    held = HeldJoints(tree_from_urdf(urdf), model.joint_names)
+    return held if len(held) else None
 
 
 def checked_disturbance(name, values, size):

@@ -1,15 +1,20 @@
 """fk_publisher (node ``forward_kinematics``): the arm's poses and twist from /joint_states.
 
-On every /joint_states: /tool_pose (PoseStamped), /tool_twist (TwistStamped, J(q) q̇ of the tool
-origin in the base frame; only when the message carries velocities), /link_poses (PoseArray of
-link_0 … link_n), and /tf (one tf2_msgs/TFMessage: every moving joint's parent link → child link,
-stamped with the joint state's stamp), as robot_state_publisher does. Once at start-up:
-/tf_static (the fixed joints) and /robot_description (std_msgs/String), both transient local:
-the URDF the robot came from, or ``RobotModel.to_urdf()`` of a robot YAML file.
+On every /joint_states carrying the chain: /tool_pose (PoseStamped), /tool_twist (TwistStamped,
+J(q) q̇ of the tool origin in the base frame; only when the message carries velocities),
+/link_poses (PoseArray of link_0 … link_n), and /tf (one tf2_msgs/TFMessage: every movable joint's
+parent link → child link, stamped with the joint state's stamp), as robot_state_publisher does.
+/tf covers the whole URDF: the chain's joints, and the movable joints off the chain (a gripper's
+fingers: their newest positions received, by name, in this message or an earlier one; mimic
+joints from their master); a message of off-chain joints alone (a separate gripper driver)
+publishes their transforms only. Once at start-up: /tf_static (every fixed joint of the URDF) and
+/robot_description (std_msgs/String), both transient local: the URDF the robot came from, or
+``RobotModel.to_urdf()`` of a robot YAML file.
 Serves /compute_fk. Every name but /tf and /tf_static is relative (the node's namespace moves it);
 ``frame_prefix`` prefixes the frame ids of /tf, /tf_static and the topics' headers, as
 robot_state_publisher's does (the services speak the model's own frame names). A joint state
-with unknown or missing joints, NaN or wrong lengths gets a throttled warning and no output.
+with joints the URDF does not have, a chain carried in part, NaN or wrong lengths gets a
+throttled warning and no output.
 """
 import numpy as np
 from arm_interfaces.msg import ErrorCode
@@ -17,24 +22,24 @@ from arm_interfaces.srv import ComputeFK
 from geometry_msgs.msg import PoseArray, PoseStamped, TransformStamped, TwistStamped
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 
 from arm_kinematics.pinocchio_model import KinematicsBackend
 from arm_kinematics.tf_tree import TransformTree
 from arm_kinematics.transforms import inverse_transform
+from arm_kinematics.whole_joint_states import JointStatesError, WholeJointStates
 from arm_ros.common import (
     FRAME_PREFIX,
     LATCHED,
+    RELIABLE,
     RELIABLE_PUBLISHER,
     ROBOT_PARAMETERS,
-    JointStateError,
     Parameter,
     declare_parameters,
     declare_robot,
-    positions_from_joint_state,
     run_node,
-    subscribe_joint_states,
 )
 from arm_ros.conversions import (
     pose_from_transform,
@@ -73,7 +78,8 @@ class ForwardKinematics(Node):
         self.tf_static_pub.publish(TFMessage(transforms=[
             transform_stamped(now, parent, child, T) for parent, child, T in self.tree.static_transforms()]))
         self.latest_q = None
-        subscribe_joint_states(self, self.model, self.on_joint_state)
+        self.states = WholeJointStates(self.model.joint_names, self.tree.off_chain_names)
+        self.create_subscription(JointState, "joint_states", self.on_joint_states, RELIABLE)
         self.create_service(ComputeFK, "compute_fk", self.on_compute_fk)
         follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS) + 1:], self.on_parameters)
         self.get_logger().info(f"{self.model.name}: publishing /tf, /tf_static, tool_pose, tool_twist, "
@@ -84,6 +90,23 @@ class ForwardKinematics(Node):
         self.publish_link_poses = values["publish_link_poses"]
 
     # ---- topics -------------------------------------------------------------------------
+    def on_joint_states(self, msg):
+        try:
+            q, qd = self.states.read(msg.name, msg.position, msg.velocity)
+        except JointStatesError as e:
+            self.get_logger().warn(f"ignored /joint_states: {e}", throttle_duration_sec=2.0)
+            return
+        if q is not None:
+            self.on_joint_state(msg, q, qd)
+        elif self.tree.off_chain:        # off-chain joints alone: their transforms only
+            self.tf_pub.publish(TFMessage(transforms=self.transforms(msg.header.stamp, [])))
+
+    def transforms(self, stamp, chain):
+        """TransformStamped of `chain` (parent, child, T) and of the off-chain joints known."""
+        off = (self.tree.off_chain_transforms(self.states.positions, self.latest_q)
+               if self.tree.off_chain else [])
+        return [transform_stamped(stamp, parent, child, T) for parent, child, T in chain + off]
+
     def on_joint_state(self, msg, q, qd):
         self.latest_q = q
         tool = PoseStamped()
@@ -100,9 +123,8 @@ class ForwardKinematics(Node):
             links.header = tool.header
             links.poses = [pose_from_transform(T) for T in self.backend.link_poses(q)]
             self.links_pub.publish(links)
-        self.tf_pub.publish(TFMessage(transforms=[
-            transform_stamped(msg.header.stamp, parent, child, T)
-            for parent, child, T in self.tree.moving_transforms(q)]))
+        self.tf_pub.publish(TFMessage(transforms=self.transforms(msg.header.stamp,
+                                                                 self.tree.moving_transforms(q))))
 
     # ---- service ------------------------------------------------------------------------
     def on_compute_fk(self, request, response):
@@ -115,10 +137,15 @@ class ForwardKinematics(Node):
             return response
 
         if request.robot_state.name:
+            state = request.robot_state      # MoveIt's carries the whole robot: the chain is read
             try:
-                q = positions_from_joint_state(self.model, request.robot_state, "position")
-            except JointStateError as e:
+                q, _ = WholeJointStates(self.model.joint_names, self.tree.off_chain_names).read(
+                    state.name, state.position)
+            except JointStatesError as e:
                 return fail(ErrorCode.INVALID_ROBOT_STATE, f"robot_state: {e}")
+            if q is None:
+                return fail(ErrorCode.INVALID_ROBOT_STATE, "robot_state: missing joint(s) "
+                            f"{', '.join(self.model.joint_names)} in position")
         elif self.latest_q is not None:
             q = self.latest_q
         else:
