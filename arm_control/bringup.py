@@ -6,7 +6,9 @@ node dies the others are stopped and bringup exits with that node's code (non-ze
 a node that ends cleanly on its own (bag_recorder after ~/stop) ends the suite, exit 0 if every
 node then stops cleanly. Only exit 0 counts as clean. Pure: no rclpy here.
 The robot is loaded once before any node starts: a robot that cannot load stops bringup with
-the loader's message (file, key, what to change) instead of five failing nodes.
+the loader's message (file, key, what to change) instead of five failing nodes; its warnings
+(e.g. a URDF's defaulted acceleration/jerk limits) are printed here once, and the nodes, told
+so through their environment (arm_kinematics.robot_files.REPORTED_NOTES_ENV), do not repeat them.
 
     arm_bringup                              # every node installed, on the PUMA 560
     arm_bringup --nodes sim_driver,fk_publisher --robot config/robots/panda.yaml
@@ -81,8 +83,9 @@ def describe_exit(code):
 
 
 class Bringup:
-    def __init__(self, nodes, ros_args, log=print, node_args=None):
+    def __init__(self, nodes, ros_args, log=print, node_args=None, env=None):
         self.nodes = nodes
+        self.env = env          # the nodes' environment (None: this process's)
         self.ros_args = ros_args
         self.node_args = node_args or {}     # name -> extra --ros-args of that node only
         self.log = log
@@ -96,7 +99,7 @@ class Bringup:
                 raise FileNotFoundError(f"node executable {name!r} not found (is arm_suite installed?)")
             ros_args = self.ros_args + self.node_args.get(name, [])
             cmd = [exe] + (["--ros-args"] + ros_args if ros_args else [])
-            self.processes[name] = subprocess.Popen(cmd)
+            self.processes[name] = subprocess.Popen(cmd, env=self.env)
             self.log(f"[arm_bringup] started {name} (pid {self.processes[name].pid})")
 
     def request_stop(self, signum=None, frame=None):
@@ -179,8 +182,9 @@ def robot_parameters(ros_args):
     return found
 
 
-def validate_robot(ros_args, log=print):
-    """Load the robot the nodes will load; False (after saying what to change) if it cannot."""
+def validate_robot(ros_args, log=print, reported=None):
+    """Load the robot the nodes will load; False (after saying what to change) if it cannot.
+    reported: a list that gets the text of every warning printed."""
     from arm_kinematics.robot_files import DEFAULT_ROBOT, check_robot_file
     try:
         params = robot_parameters(ros_args)
@@ -194,6 +198,8 @@ def validate_robot(ros_args, log=print):
                                 params.get("xacro_arguments", ""), params.get("joint_limits", ""))
     for finding in findings:
         log(f"[arm_bringup] robot {finding}")
+        if reported is not None and finding.severity == "warning":
+            reported.append(finding.message)
     if any(f.severity == "error" for f in findings):
         log("[arm_bringup] the robot cannot be loaded; fix the file or the --robot / -p robot:=... "
             "argument named above. Nothing started.")
@@ -245,8 +251,14 @@ def main(argv=None):
         ros_args = ["-p", f"robot:={os.path.abspath(args.robot)}"] + ros_args
     if args.params_file:
         ros_args = ["--params-file", os.path.abspath(args.params_file)] + ros_args
-    if not validate_robot(ros_args, log=lambda text: print(text, file=sys.stderr)):
+    reported = []
+    if not validate_robot(ros_args, log=lambda text: print(text, file=sys.stderr), reported=reported):
         return 2
+    env = None
+    if reported:
+        from arm_kinematics.robot_files import reported_notes_environment
+        print("[arm_bringup] (the nodes do not repeat these robot warnings)", file=sys.stderr)
+        env = dict(os.environ, **reported_notes_environment(reported))
     node_args = {}
     if args.frame_prefix:
         for name in FRAME_PREFIXED:
@@ -254,7 +266,7 @@ def main(argv=None):
     if args.record:
         nodes = [n for n in nodes if n != "bag_recorder"] + ["bag_recorder"]
         node_args["bag_recorder"] = ["-p", f"output:={os.path.abspath(args.record)}"]
-    bringup = Bringup(nodes, ros_args, node_args=node_args)
+    bringup = Bringup(nodes, ros_args, node_args=node_args, env=env)
     signal.signal(signal.SIGINT, bringup.request_stop)
     signal.signal(signal.SIGTERM, bringup.request_stop)
     try:

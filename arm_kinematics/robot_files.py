@@ -11,6 +11,12 @@ expanded too). ``<visual>`` / ``<collision>`` meshes (``package://`` paths) are 
 A URDF's missing acceleration and jerk limits come from a MoveIt ``joint_limits.yaml`` or from
 named defaults (:mod:`arm_kinematics.joint_limits`). Its inertia tensors get the robot-YAML
 checks (indefinite: error; triangle inequality broken: warning, error under strict).
+
+A warning someone already showed the user is not repeated: arm_bringup loads the robot once,
+prints its warnings, and starts the nodes with their texts in ``ARM_SUITE_REPORTED_ROBOT_NOTES``
+(separated by ASCII RS, 0x1e); a node whose loader finds the same text drops it, so a suite
+prints e.g. the defaulted acceleration/jerk limits of a URDF once, not once per node. A node
+given another robot (or other joint limits) gets other texts, which it still logs.
 """
 import dataclasses
 import os
@@ -30,6 +36,8 @@ from arm_kinematics.robot_description import (
 )
 
 DEFAULT_ROBOT = "config/robots/puma560.yaml"
+REPORTED_NOTES_ENV = "ARM_SUITE_REPORTED_ROBOT_NOTES"
+NOTE_SEPARATOR = "\x1e"
 SOURCE_ROOT = pathlib.Path(__file__).resolve().parent.parent
 SHARE_ROOT = pathlib.Path(sys.prefix) / "share" / "arm_suite"
 URDF_SUFFIXES = (".urdf", ".xml")
@@ -126,7 +134,14 @@ def load_robot_source(robot=DEFAULT_ROBOT, robot_description="", base_link="", t
 
 
 def _loaded(model, urdf, caught, notes):
-    return LoadedRobot(model, urdf, [w.message for w in caught] + [UserWarning(note) for note in notes])
+    reported = set(os.environ.get(REPORTED_NOTES_ENV, "").split(NOTE_SEPARATOR)) - {""}
+    warnings_ = [w.message for w in caught] + [UserWarning(note) for note in notes]
+    return LoadedRobot(model, urdf, [w for w in warnings_ if str(w) not in reported])
+
+
+def reported_notes_environment(notes):
+    """{REPORTED_NOTES_ENV: the notes} for the environment of processes that need not repeat them."""
+    return {REPORTED_NOTES_ENV: NOTE_SEPARATOR.join(notes)} if notes else {}
 
 
 def _model_from_urdf(xml, source, base_link, tip_link, joint_limits):
