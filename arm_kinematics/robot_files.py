@@ -104,6 +104,15 @@ class LoadedRobot:
         """The warnings' texts, one per warning."""
         return [str(w) for w in self.caught]
 
+    @property
+    def tree(self):
+        """The whole URDF tree (arm_kinematics.robot_tree.RobotTree): every joint, the chain's and
+        those off it (``.tree.off_chain(model.joint_names)``), read from ``urdf`` on first use."""
+        if getattr(self, "_tree", None) is None:
+            from arm_kinematics.robot_tree import tree_from_urdf
+            self._tree = tree_from_urdf(self.urdf)
+        return self._tree
+
 
 def load_robot_source(robot=DEFAULT_ROBOT, robot_description="", base_link="", tip_link="",
                       xacro_arguments=(), joint_limits="", strict=False):

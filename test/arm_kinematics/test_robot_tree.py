@@ -17,7 +17,9 @@ FINGERS = ["panda_finger_joint1", "panda_finger_joint2"]
 @pytest.fixture(scope="module")
 def panda():
     loaded = load_robot_source(PANDA, "", "", "panda_hand_tcp")
-    return loaded.model, tree_from_urdf(loaded.urdf)
+    assert loaded.tree is loaded.tree, "read once"
+    assert [j.name for j in loaded.tree.joints] == [j.name for j in tree_from_urdf(PANDA).joints]
+    return loaded.model, loaded.tree
 
 
 def test_the_tree_keeps_every_joint_and_names_those_off_the_chain(panda):
