@@ -79,3 +79,16 @@ class WholeJointStates:
             i = int(np.flatnonzero(~np.isfinite(out))[0])
             raise JointStatesError(f"{field} of {names[at[i]]!r} is not finite ({out[i]})")
         return out
+
+
+def joint_states_callback(states, on_state, warn):
+    """A /joint_states callback: on_state(msg, q, q̇) with q None when the message carries no
+    chain (off-chain joints alone); warn(text) for a message `states` refuses (kept nothing)."""
+    def callback(msg):
+        try:
+            q, qd = states.read(msg.name, msg.position, msg.velocity)
+        except JointStatesError as e:
+            warn(f"ignored /joint_states: {e}")
+            return
+        on_state(msg, q, qd)
+    return callback

@@ -29,7 +29,7 @@ from tf2_msgs.msg import TFMessage
 from arm_kinematics.pinocchio_model import KinematicsBackend
 from arm_kinematics.tf_tree import TransformTree
 from arm_kinematics.transforms import inverse_transform
-from arm_kinematics.whole_joint_states import JointStatesError, WholeJointStates
+from arm_kinematics.whole_joint_states import JointStatesError, WholeJointStates, joint_states_callback
 from arm_ros.common import (
     FRAME_PREFIX,
     LATCHED,
@@ -79,7 +79,8 @@ class ForwardKinematics(Node):
             transform_stamped(now, parent, child, T) for parent, child, T in self.tree.static_transforms()]))
         self.latest_q = None
         self.states = WholeJointStates(self.model.joint_names, self.tree.off_chain_names)
-        self.create_subscription(JointState, "joint_states", self.on_joint_states, RELIABLE)
+        self.create_subscription(JointState, "joint_states", joint_states_callback(
+            self.states, self.on_joint_states, self.warn_throttled), RELIABLE)
         self.create_service(ComputeFK, "compute_fk", self.on_compute_fk)
         follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS) + 1:], self.on_parameters)
         self.get_logger().info(f"{self.model.name}: publishing /tf, /tf_static, tool_pose, tool_twist, "
@@ -90,12 +91,10 @@ class ForwardKinematics(Node):
         self.publish_link_poses = values["publish_link_poses"]
 
     # ---- topics -------------------------------------------------------------------------
-    def on_joint_states(self, msg):
-        try:
-            q, qd = self.states.read(msg.name, msg.position, msg.velocity)
-        except JointStatesError as e:
-            self.get_logger().warn(f"ignored /joint_states: {e}", throttle_duration_sec=2.0)
-            return
+    def warn_throttled(self, text):
+        self.get_logger().warn(text, throttle_duration_sec=2.0)
+
+    def on_joint_states(self, msg, q, qd):
         if q is not None:
             self.on_joint_state(msg, q, qd)
         elif self.tree.off_chain:        # off-chain joints alone: their transforms only

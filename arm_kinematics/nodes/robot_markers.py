@@ -3,15 +3,19 @@
 On /joint_states (at most max_rate times a second) publishes robot_markers in the base frame
 {B}: spheres at the link frame origins, cylinders between them and an x-y-z triad (red, green,
 blue) at the tool frame {T}, so RViz and Foxglove show the arm of any robot file without meshes.
-Geometry: arm_kinematics.markers (pure).
+Geometry: arm_kinematics.markers (pure). The chain is drawn; a whole robot's /joint_states (the
+chain and the joints off it, e.g. a gripper's fingers) are read as fk_publisher reads them.
 """
 import time
 from types import SimpleNamespace
 
 from rclpy.node import Node
+from sensor_msgs.msg import JointState
 from visualization_msgs.msg import Marker, MarkerArray
 
 from arm_kinematics.markers import arm_primitives
+from arm_kinematics.robot_tree import tree_from_urdf
+from arm_kinematics.whole_joint_states import WholeJointStates, joint_states_callback
 from arm_ros.common import (
     FRAME_PREFIX,
     RELIABLE,
@@ -20,7 +24,6 @@ from arm_ros.common import (
     declare_parameters,
     declare_robot,
     run_node,
-    subscribe_joint_states,
 )
 from arm_ros.conversions import pose_from_transform
 from arm_ros.live_parameters import follow_parameters
@@ -46,7 +49,12 @@ class RobotMarkers(Node):
         self.last = -float("inf")
         # Keep-last 10: a viewer wants the newest arm, and a MarkerArray is large (no 1,000-deep history).
         self.pub = self.create_publisher(MarkerArray, "robot_markers", RELIABLE)
-        subscribe_joint_states(self, self.model, self.on_joint_state)
+        off_chain = [j.name for j in tree_from_urdf(self.robot_urdf).off_chain(self.model.joint_names)]
+        states = WholeJointStates(self.model.joint_names, off_chain)
+        def warn(text):
+            self.get_logger().warn(text, throttle_duration_sec=2.0)
+        self.create_subscription(JointState, "joint_states",
+                                 joint_states_callback(states, self.on_joint_state, warn), RELIABLE)
         follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS) + 1:], self.on_parameters)
         self.get_logger().info(f"{self.model.name}: publishing robot_markers in {self.get_namespace()}")
 
@@ -57,7 +65,7 @@ class RobotMarkers(Node):
 
     def on_joint_state(self, msg, q, qd):
         now = time.monotonic()
-        if now - self.last < self.min_period:
+        if q is None or now - self.last < self.min_period:
             return
         self.last = now
         counts = {}

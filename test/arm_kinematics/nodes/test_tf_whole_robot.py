@@ -105,3 +105,22 @@ def test_panda_fingers_follow_their_joint_states(ros):
     assert not [m for m in tf if m.transforms and m.transforms[0].header.stamp.sec == 203]
     log = ros.processes[0].log()
     assert "ignored /joint_states: unknown joint 'not_a_joint'" in log and "off-chain joints: " in log
+
+
+def test_robot_markers_read_a_whole_robots_joint_states(ros):
+    """robot_markers draws the chain from the driver's whole-robot message (fingers after it)."""
+    from visualization_msgs.msg import MarkerArray
+    model = load_robot_source(PANDA[0], "", "", PANDA[1]).model
+    ros.start("robot_markers", {"robot": PANDA[0], "tip_link": PANDA[1], "max_rate": 0.0})
+    markers = []
+    ros.node.create_subscription(MarkerArray, "/robot_markers", markers.append, RELIABLE)
+    joints = ros.node.create_publisher(JointState, "/joint_states", RELIABLE)
+    ros.wait_for_subscriber(joints, timeout=30.0)
+    q = np.zeros(7)
+    q[3], q[5] = -1.5, 1.5
+    msg = stamped(model.joint_names + FINGERS, list(q) + [0.02, 0.02], 300)
+    ros.spin_until(lambda: markers or joints.publish(msg), 20.0, "robot_markers of a whole robot's state")
+    spheres = [m for m in markers[-1].markers if m.type == m.SPHERE]
+    tool = model.fk(q)[:3, 3]
+    last = spheres[-1].pose.position
+    np.testing.assert_allclose([last.x, last.y, last.z], tool, atol=1e-9)
