@@ -16,6 +16,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from arm_kinematics.robot_files import DEFAULT_ROBOT, load_robot_source
+from arm_ros.joint_state_cdr import JointStateReader, LazyJointState
 
 # run_node and the --help helpers live in node_runner; every node imports them from here.
 from arm_ros.node_runner import (  # noqa: F401
@@ -201,6 +202,7 @@ class JointStateError(ValueError):
 def positions_from_joint_state(model, msg, field="position", require_all=True):
     """Values of `field` (position, velocity, effort) in the model's joint order.
 
+    `msg`: a JointState, or a JointStateView of its bytes (arm_ros.joint_state_cdr).
     require_all: every model joint must be present; otherwise missing joints are NaN and the
     caller decides. Unknown or repeated names, wrong lengths and non-finite values raise
     JointStateError naming the field.
@@ -208,40 +210,65 @@ def positions_from_joint_state(model, msg, field="position", require_all=True):
     values, names = getattr(msg, field), msg.name
     if len(values) != len(names):
         raise JointStateError(f"{field} has {len(values)} entries for {len(names)} names")
-    model_names, index = _joint_index(model)
-    if names == model_names:          # the usual message: every joint once, in the model's order
+    layouts = _layouts(model)
+    if names == layouts.names_list or names == layouts.names:
+        # the usual message: every joint once, in the model's order (one copy, one sum to check)
         out = np.array(values, dtype=float)
-        if not np.isfinite(out).all():
+        if not math.isfinite(sum(out.tolist())):
             i = int(np.flatnonzero(~np.isfinite(out))[0])
             raise JointStateError(f"{field} of {names[i]!r} is not finite ({out[i]})")
         return out
+    names = tuple(names)
+    index = layouts.get(names)
+    if index is None:
+        index = layouts.add(names, field)
     out = np.full(model.n, np.nan)
-    seen = set()
-    for name, value in zip(names, values, strict=True):
-        if name not in index:
-            raise JointStateError(f"unknown joint {name!r} (model joints: {', '.join(model_names)})")
-        if name in seen:
-            raise JointStateError(f"name: joint {name!r} appears twice")
-        seen.add(name)
-        if not math.isfinite(value):
-            raise JointStateError(f"{field} of {name!r} is not finite ({value})")
-        out[index[name]] = value
-    if require_all and np.isnan(out).any():
-        missing = [model_names[i] for i in np.flatnonzero(np.isnan(out))]
+    if index.size:
+        out[index] = values
+    if not math.isfinite(sum(out[index].tolist())):
+        i = int(np.flatnonzero(~np.isfinite(np.asarray(values, dtype=float)))[0])
+        raise JointStateError(f"{field} of {names[i]!r} is not finite ({values[i]})")
+    if require_all and index.size != model.n:
+        missing = [layouts.names[i] for i in np.flatnonzero(np.isnan(out))]
         raise JointStateError(f"missing joint(s) {', '.join(missing)} in {field}")
     return out
 
 
-_JOINT_INDEX = {}
+class _Layouts(dict):
+    """Per model: {names tuple of a message: index array into the model's joints}, checked once
+    per layout (unknown or repeated names raise), for messages not in the model's own order."""
+
+    MAX = 64        # layouts kept per model (a stream has one or two; a bad publisher many)
+
+    def __init__(self, model):
+        super().__init__()
+        self.model = model
+        self.names = tuple(model.joint_names)
+        self.names_list = list(self.names)
+        self.index = {name: i for i, name in enumerate(self.names)}
+
+    def add(self, names, field):
+        seen = set()
+        for name in names:
+            if name not in self.index:
+                raise JointStateError(f"unknown joint {name!r} (model joints: {', '.join(self.names)})")
+            if name in seen:
+                raise JointStateError(f"name: joint {name!r} appears twice")
+            seen.add(name)
+        if len(self) >= self.MAX:
+            self.clear()
+        index = self[names] = np.array([self.index[name] for name in names], dtype=np.intp)
+        return index
 
 
-def _joint_index(model):
-    """(joint names as a list, {name: index}) of `model`, built once per model."""
-    entry = _JOINT_INDEX.get(id(model))
-    if entry is None or entry[0] is not model:
-        names = list(model.joint_names)
-        entry = _JOINT_INDEX[id(model)] = (model, names, {name: i for i, name in enumerate(names)})
-    return entry[1], entry[2]
+_LAYOUTS = {}
+
+
+def _layouts(model):
+    entry = _LAYOUTS.get(id(model))
+    if entry is None or entry.model is not model:
+        entry = _LAYOUTS[id(model)] = _Layouts(model)
+    return entry
 
 
 # /joint_states and /joint_commands are reliable (docs/design.md: MoveIt and robot_state_publisher
@@ -256,17 +283,69 @@ RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 RELIABLE_PUBLISHER = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 
-def subscribe_joint_states(node, model, on_state):
+def _read_state(model, reader, data):
+    """(msg, q, q̇ or None) of serialized JointState `data`; msg a LazyJointState."""
+    view = reader.read(data)
+    q = positions_from_joint_state(model, view, "position")
+    qd = positions_from_joint_state(model, view, "velocity") if len(view.velocity) else None
+    return LazyJointState(data), q, qd
+
+
+def subscribe_joint_states(node, model, on_state, min_period=0.0):
     """Subscribe /joint_states; on_state(msg, q, q̇ or None) for every usable message, in the
     model's joint order. An unusable one gets a throttled warning and is skipped: never guessed
-    at, never fatal."""
-    def callback(msg):
+    at, never fatal.
+
+    The subscription takes the serialized message (raw): q and q̇ are read from its bytes, and
+    msg (a LazyJointState) is deserialised only if on_state reads a field of it (rclpy's
+    deserialisation into a Python message costs more than most callbacks' own work at 1 kHz:
+    docs/bench.md). min_period (s, or a function returning it, read per message: a live
+    parameter): at most one state per that much wall clock reaches on_state, and a state
+    skipped costs the take alone."""
+    period = min_period if callable(min_period) else (lambda: min_period)
+    last, reader = [-math.inf], JointStateReader()
+
+    def callback(data):
+        now = time.monotonic()
+        if now - last[0] < period():
+            return
         try:
-            q = positions_from_joint_state(model, msg, "position")
-            qd = positions_from_joint_state(model, msg, "velocity") if msg.velocity else None
-        except JointStateError as e:
+            state = _read_state(model, reader, data)
+        except ValueError as e:       # JointStateError, or bytes that are no JointState
             node.get_logger().warn(f"ignored /joint_states: {e}", throttle_duration_sec=2.0)
             return
-        on_state(msg, q, qd)
+        last[0] = now
+        on_state(*state)
 
-    return node.create_subscription(JointState, "joint_states", callback, RELIABLE)
+    return node.create_subscription(JointState, "joint_states", callback, RELIABLE, raw=True)
+
+
+class LatestJointState:
+    """The newest /joint_states, kept as it came (serialized) and converted only when asked
+    for: a node that needs the arm's state now and then (a seed, a start state) takes every
+    state at 1 kHz for the price of the take alone. A newest state that does not fit the model
+    gets the throttled warning subscribe_joint_states gives, and the last usable one answers."""
+
+    def __init__(self, node, model, topic="joint_states"):
+        self.node, self.model = node, model
+        self.data, self.reader = None, JointStateReader()
+        self.usable = (None, None)        # (the bytes last converted, their (msg, q, q̇))
+        node.create_subscription(JointState, topic, self.on_message, RELIABLE, raw=True)
+
+    def on_message(self, data):
+        self.data = data
+
+    def positions(self):
+        """(msg, q, q̇ or None) of the newest usable state in the model's joint order (msg a
+        LazyJointState); None before the first one."""
+        data = self.data
+        if data is None or data is self.usable[0]:
+            return self.usable[1]
+        try:
+            state = _read_state(self.model, self.reader, data)
+        except ValueError as e:
+            self.node.get_logger().warn(f"ignored /joint_states: {e}", throttle_duration_sec=2.0)
+            self.data = self.usable[0]
+            return self.usable[1]
+        self.usable = (data, state)
+        return state

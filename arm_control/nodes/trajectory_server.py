@@ -23,12 +23,12 @@ from arm_control.trajectory.records import JointState
 from arm_ros.common import (
     ROBOT_PARAMETERS,
     JointStateError,
+    LatestJointState,
     Parameter,
     declare_parameters,
     declare_robot,
     positions_from_joint_state,
     run_node,
-    subscribe_joint_states,
 )
 from arm_ros.conversions import PoseError, transform_from_pose
 from arm_ros.live_parameters import follow_parameters
@@ -53,8 +53,7 @@ class TrajectoryPlanner(Node):
         self.model = declare_robot(self)
         self.limits = JointLimits.from_model(self.model)
         self.on_parameters(vars(declare_parameters(self, PARAMETERS)))
-        self.latest = None
-        subscribe_joint_states(self, self.model, self.on_joint_state)
+        self.latest = LatestJointState(self, self.model)     # converted only when a request needs it
         self.create_service(PlanTrajectory, "plan_trajectory", self.on_plan)
         follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS):], self.on_parameters)
         self.get_logger().info(f"{self.model.name}: serving /plan_trajectory")
@@ -62,16 +61,14 @@ class TrajectoryPlanner(Node):
     def on_parameters(self, values):
         self.default_period, self.max_samples = values["default_sample_period"], values["max_samples"]
 
-    def on_joint_state(self, msg, q, qd):
-        self.latest = JointState(q, qd)
-
     # ---- request → pure planner input ---------------------------------------------------
     def start_state(self, msg):
         if not msg.name:
-            if self.latest is None:
+            latest = self.latest.positions()
+            if latest is None:
                 raise RequestError(ErrorCode.START_STATE_INVALID,
                                    "start_state is empty and no /joint_states has been received yet")
-            return self.latest
+            return JointState(*latest[1:])
         try:
             q = positions_from_joint_state(self.model, msg, "position")
             qd = positions_from_joint_state(self.model, msg, "velocity") if msg.velocity else None

@@ -23,12 +23,12 @@ from arm_kinematics.ik import solve_ik
 from arm_ros.common import (
     ROBOT_PARAMETERS,
     JointStateError,
+    LatestJointState,
     Parameter,
     declare_parameters,
     declare_robot,
     positions_from_joint_state,
     run_node,
-    subscribe_joint_states,
 )
 from arm_ros.conversions import PoseError, transform_from_pose
 from arm_ros.live_parameters import follow_parameters
@@ -62,10 +62,9 @@ class InverseKinematics(Node):
         # solutions a continuum (self-motion), which all_solutions cannot list
         self.moving_joints = {name: self.model.frame_link(name)[0] for name in self.model.frame_names
                               if name != "station"}
-        self.latest_q = None
+        self.latest = LatestJointState(self, self.model)     # converted only when a request needs it
         mid = 0.5 * (self.model.lower + self.model.upper)
         solve_ik(self.model, self.model.fk(mid), seed=mid)   # first call builds caches: not in a request
-        subscribe_joint_states(self, self.model, self.on_joint_state)
         self.create_service(ComputeIK, "compute_ik", self.on_compute_ik)
         follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS):], self.on_parameters, timeouts_problem)
         self.get_logger().info(f"{self.model.name}: serving /compute_ik")
@@ -75,8 +74,11 @@ class InverseKinematics(Node):
         self.position_tolerance = values["position_tolerance"]
         self.orientation_tolerance = values["orientation_tolerance"]
 
-    def on_joint_state(self, msg, q, qd):
-        self.latest_q = q
+    @property
+    def latest_q(self):
+        """q of the newest usable /joint_states (None before the first)."""
+        latest = self.latest.positions()
+        return None if latest is None else latest[1]
 
     def goal_in_base(self, target):
         """^B_G T of the request's goal, or raise LookupError naming header.frame_id."""
