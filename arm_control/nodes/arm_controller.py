@@ -54,6 +54,8 @@ from arm_ros.common import (
     run_node,
 )
 from arm_ros.conversions import vector_from_wrench
+from arm_ros.joint_state_cdr import FIELDS, JointStateReader, JointStateWriter
+from arm_ros.node_clock import NodeClock
 
 
 class ArmController(Node):
@@ -61,6 +63,7 @@ class ArmController(Node):
         super().__init__("arm_controller")
         self.model = declare_robot(self)
         self.names = list(self.model.joint_names)
+        self.name_tuple = tuple(self.names)
         p = declare_parameters(self, NODE_PARAMETERS)
         mode = p.mode
         if p.command_interface != AUTO and effort_mode_refusal(mode, p.command_interface):
@@ -88,14 +91,18 @@ class ArmController(Node):
                                       p.match_timeout)
         self.waiting_state = None     # the newest state received while readers.ready() was False
         self.answered_stamp = None    # the stamp of the last state answered by a command
-        self.create_subscription(JointState, "joint_states", self.on_state, RELIABLE)
+        # raw: on_state reads the serialized state itself (arm_ros.joint_state_cdr)
+        self.create_subscription(JointState, "joint_states", self.on_state, RELIABLE, raw=True)
+        self.states = JointStateReader()
+        self.clock = NodeClock(self)
         self.wrench_sub = None      # /ft_sensor/wrench, subscribed in the force modes only (it doubles
         self.need_wrench(mode)      # the executor's work per cycle: measured in bench_control)
         self.requests = ControllerRequests(self)
         self.trajectories = TrajectoryInterface(self)
         self.create_timer(0.25, self.watchdog)
         self.create_timer(0.02, self.answer_waiting_state)
-        self.command = JointState(name=self.names)
+        self.command = None             # the bytes of the last /joint_commands sent
+        self.command_writers = {}       # interface -> JointStateWriter of that field
         self.controller_state = ControllerState(mode=mode, joint_names=self.names,
                                                 output_interface=self.link.interface or "")
         self.report(DiagnosticStatus.OK, f"{mode}: waiting for /joint_states")
@@ -124,18 +131,22 @@ class ArmController(Node):
         age outside [0, 1) s (another clock: no use to the schedule)."""
         if self.link.lockstep:
             return 0.0
-        age = self.get_clock().now().nanoseconds * 1e-9 - t
+        age = self.clock.nanoseconds() * 1e-9 - t
         return age if 0.0 <= age < 1.0 else 0.0
 
-    def on_state(self, msg):
+    def on_state(self, data):
+        """A /joint_states message: its bytes (the raw subscription) or a JointState."""
         wall = time.monotonic()
         if not self.readers.ready():
-            self.waiting_state = msg
+            self.waiting_state = data
             self.last_state_wall = wall
             return self.report(DiagnosticStatus.OK, "waiting for readers to match: "
                                + "; ".join(self.readers.waiting))
-        header = msg.header.stamp
-        stamp = (header.sec, header.nanosec)
+        try:
+            msg = self.states.read(data)
+        except ValueError as e:
+            return self.report(DiagnosticStatus.WARN, f"holding: ignored /joint_states: {e}")
+        stamp = (msg.sec, msg.nanosec)
         if self.sent and stamp == self.answered_stamp:
             # A lockstep driver repeats a state it got no command for: ours was lost (sent before
             # the driver's reader matched us). The same command again; the driver steps once per
@@ -147,7 +158,7 @@ class ArmController(Node):
             self.last_state_wall = wall
             return self.report(DiagnosticStatus.ERROR if self.link.interface else DiagnosticStatus.WARN,
                                f"holding (no command sent): {problem}")
-        t = header.sec + header.nanosec * 1e-9
+        t = msg.sec + msg.nanosec * 1e-9
         verdict = self.stamps.check(t, wall)
         if verdict == REFUSED:
             # Not usable: it does not refresh the watchdog (a stale stream is no driver).
@@ -157,15 +168,15 @@ class ArmController(Node):
             self.resynchronise(verdict == RESYNC)
         self.last_state_wall = wall
         n = len(self.names)
-        if msg.name == self.names and len(msg.position) == len(msg.velocity) == n:
-            q, qd = np.array(msg.position), np.array(msg.velocity)
+        if msg.name == self.name_tuple and len(msg.position) == len(msg.velocity) == n:
+            q, qd = np.array(msg.position), np.array(msg.velocity)     # copies: the views are read-only
         else:
             return self.report(DiagnosticStatus.WARN, "holding: /joint_states must carry position and "
                                f"velocity of {', '.join(self.names)} in that order")
         effort = self.link.interface == "effort"
         # The driver reports the effort it applies: all zero after we sent one = its brakes are on.
         # A kinematic driver holds still while its status says it is braked.
-        braked = (self.sent and len(msg.effort) == n and not any(msg.effort)) if effort else self.link.braked
+        braked = (self.sent and len(msg.effort) == n and not msg.effort.any()) if effort else self.link.braked
         if braked:
             braked = self.link.brake or True
             cause = "" if braked is True else f" ({braked})"
@@ -180,9 +191,9 @@ class ArmController(Node):
         # the arm. A lockstep driver steps only when commanded: every state is answered.
         loop = self.loop
         if effort or self.link.lockstep or loop.trajectory is not None or loop.cartesian is not None:
-            self.send(header, q, result)
+            self.send(stamp, q, result)
             self.answered_stamp = stamp
-        self.publish_controller_state(header, q, qd, result)
+        self.publish_controller_state(stamp, q, qd, result)
         if self.status != "running" and not braked:
             self.report(DiagnosticStatus.OK, "running")
 
@@ -197,17 +208,23 @@ class ArmController(Node):
         self.get_logger().warn(f"/joint_states again: {why}; holding the measured state")
 
     def send(self, stamp, q, result):
-        c, r = self.command, result.reference
-        c.header.stamp = stamp
-        interface = self.link.interface
+        """/joint_commands stamped (sec, nanosec) like the state, in the driver's interface: one
+        preallocated serialized message per interface, filled in place."""
+        r, interface = result.reference, self.link.interface
+        writer = self.command_writers.get(interface)
+        if writer is None:
+            sizes = tuple(len(self.names) if interface == field else 0 for field in FIELDS)
+            writer = self.command_writers[interface] = JointStateWriter(self.names, sizes)
         if interface == "effort":
-            c.effort = result.command.tolist()
+            values = result.command
         elif interface == "position":
-            c.position = r.q.tolist() if isinstance(r, JointReference) else q.tolist()
+            values = r.q if isinstance(r, JointReference) else q
         else:
             k = self.tolerance["velocity_feedback"]
-            c.velocity = (r.qd + k * (r.q - q) if isinstance(r, JointReference) else 0.0 * q).tolist()
-        self.command_pub.publish(c)
+            values = r.qd + k * (r.q - q) if isinstance(r, JointReference) else 0.0 * q
+        getattr(writer, interface)[:] = values
+        self.command = writer.write(*stamp)
+        self.command_pub.publish(self.command)
         self.sent = True
 
     def publish_controller_state(self, stamp, q, qd, result):

@@ -41,6 +41,8 @@ from arm_ros.common import (
     positions_from_joint_state,
     run_node,
 )
+from arm_ros.joint_state_cdr import JointStateReader
+from arm_ros.node_clock import NodeClock
 
 MAX_CATCH_UP = 0.25        # s of simulated time one tick may catch up; beyond it time is skipped
 LOCKSTEP_REPEAT = 0.5      # s without commands after which lockstep re-publishes its state
@@ -74,7 +76,10 @@ class SimDriver(Node):
         self.wrench_pub = self.create_publisher(WrenchStamped, "ft_sensor/wrench", RELIABLE_PUBLISHER)
         self.status_pub = self.create_publisher(DiagnosticStatus, "~/status", LATCHED)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10) if self.time_mode == "lockstep" else None
-        self.create_subscription(JointStateMsg, "joint_commands", self.on_command, RELIABLE)
+        # raw: on_command reads the serialized command itself (arm_ros.joint_state_cdr)
+        self.create_subscription(JointStateMsg, "joint_commands", self.on_command, RELIABLE, raw=True)
+        self.commands = JointStateReader()
+        self.clock = NodeClock(self)
         self.create_service(Trigger, "~/reset", self.on_reset)
         self.create_service(Trigger, "~/emergency_stop", self.on_emergency_stop)
         self.create_service(Trigger, "~/release", self.on_release)
@@ -181,9 +186,14 @@ class SimDriver(Node):
         return response
 
     # ---- commands and time ---------------------------------------------------------------
-    def on_command(self, msg):
-        stamp = msg.header.stamp
-        stamp = (stamp.sec, stamp.nanosec)
+    def on_command(self, data):
+        """A /joint_commands message: its bytes (the raw subscription) or a JointState."""
+        try:
+            msg = self.commands.read(data)
+        except ValueError as e:
+            self.get_logger().warn(f"rejected /joint_commands: {e}", throttle_duration_sec=1.0)
+            return
+        stamp = (msg.sec, msg.nanosec)
         lockstep = self.time_mode == "lockstep"
         if lockstep and stamp != (0, 0) and stamp == self.stepped_stamp:
             return      # a second answer to a state already stepped (the controller resent it)
@@ -264,23 +274,23 @@ class SimDriver(Node):
             self.publish_state()
 
     def stamp(self):
-        if self.time_mode == "lockstep":
-            sec, nanosec = divmod(int(round(self.sim.time * 1e9)), 1_000_000_000)
-            return TimeMsg(sec=sec, nanosec=nanosec)
-        return self.get_clock().now().to_msg()
+        """(sec, nanosec) of the state now: simulated time in lockstep, else the node clock's."""
+        nanoseconds = (int(round(self.sim.time * 1e9)) if self.time_mode == "lockstep"
+                       else self.clock.nanoseconds())
+        return divmod(nanoseconds, 1_000_000_000)
 
     def publish_state(self):
-        stamp = self.stamp()
+        sec, nanosec = self.stamp()
         # /clock and the wrench only when someone listens (each publish costs as much as the state's;
         # both topics are volatile, so a reader joining later misses nothing it could have had).
         if self.clock_pub is not None and self.clock_pub.get_subscription_count():
-            self.clock_pub.publish(Clock(clock=stamp))
+            self.clock_pub.publish(Clock(clock=TimeMsg(sec=sec, nanosec=nanosec)))
         # The wrench first: a controller woken by the state then most likely has the matching one.
         m = self.messages
         wrench_T = self.sensor.measure(self.sim.measure_contact())      # drawn always: seeded noise
         if self.wrench_pub.get_subscription_count():
-            self.wrench_pub.publish(m.wrench(stamp, wrench_T))
-        self.state_pub.publish(m.joint_state(stamp, self.sim.state))
+            self.wrench_pub.publish(m.wrench(sec, nanosec, wrench_T))
+        self.state_pub.publish(m.joint_state(sec, nanosec, self.sim.state))
 
 
 def main(args=None):

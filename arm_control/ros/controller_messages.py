@@ -12,9 +12,10 @@ def fill_point(point, q, qd, qdd=None):
 
 
 def fill_controller_state(msg, stamp, mode, q, qd, result, wrench_T):
-    """arm_interfaces/ControllerState of one cycle; `result` is the loop's CycleResult."""
+    """arm_interfaces/ControllerState of one cycle; `result` is the loop's CycleResult, `stamp`
+    (sec, nanosec) the state's."""
     r = result.reference
-    msg.header.stamp = stamp
+    msg.header.stamp.sec, msg.header.stamp.nanosec = stamp
     msg.mode = mode
     fill_point(msg.feedback, q, qd)
     if isinstance(r, JointReference):
