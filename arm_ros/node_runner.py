@@ -6,6 +6,7 @@ when SIGINT or SIGTERM arrives before the node runs (one line says so: a caller,
 or a recording, must not take a node that never ran for one that stopped cleanly). Once the node
 runs, an exception in a callback is logged and the node keeps serving (nodes/executor.py).
 """
+import gc
 import os
 import signal
 import sys
@@ -61,6 +62,17 @@ def check_declared(node, parameters):
             f"{sorted(declared - listed)}, in the table but not declared: {sorted(listed - declared)}")
 
 
+def settle_garbage_collector():
+    """After start-up: collect once, then move every object alive (the modules, the robot model,
+    the node) into the collector's permanent generation (gc.freeze). Python's oldest-generation
+    collection walks every tracked object; with rclpy, numpy and Pinocchio loaded that is a pause
+    of milliseconds every few seconds in a 1 kHz loop, spent on objects that live as long as the
+    process. Frozen, they are not walked again; what the node allocates later is collected as
+    before."""
+    gc.collect()
+    gc.freeze()
+
+
 class StartupInterrupted(BaseException):
     """SIGINT or SIGTERM before the node ran (a BaseException, as KeyboardInterrupt is)."""
 
@@ -102,6 +114,7 @@ def start(node_class, parameters, stop):
             check_declared(node, parameters)
         executor, kind = make_executor(context=node.context)
         executor.add_node(node)
+        settle_garbage_collector()
         stop.starting = False
         return node, executor, kind
     except (StartupInterrupted, KeyboardInterrupt):
