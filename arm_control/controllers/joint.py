@@ -6,16 +6,21 @@ wind-up: it is clamped to ±integral_limit, and it stops growing on a joint whos
 clamped at its limit in the previous cycle while the error still pushes that way (conditional
 integration).
 
-Computed torque runs its servo on the sampled loop's terms (arm_control.controllers.sampling):
-its gains are the nominal ones while the states come fast enough, and are scaled down as
+Both run their servo on the sampled loop's terms (arm_control.controllers.sampling): the gains
+are the nominal ones while the states come fast enough, and are scaled down as
 (s K_v, s² K_p, s³ K_i) when the state interval grows, so that a late state cannot make the loop
-unstable (docs/controllers.md, "The servo as a sampled loop").
+unstable (docs/controllers.md, "The servo as a sampled loop"). Computed torque's servo acts on a
+unit mass; PD's acts on the joint's own inertia, so its schedule is judged on the gains per unit
+of the smallest inertia the joint shows (M's diagonal, with the rotor's), where a light distal
+link (the Panda's last joint: 0.005 kg·m²) makes even 1 kHz too slow for the nominal gains.
 """
 import numpy as np
 
 from arm_control.controllers.base import Controller, finite_vector, finite_vectors
 from arm_control.controllers.records import ControlOutput, JointReference
 from arm_control.controllers.sampling import ServoSchedule
+
+INERTIA_SAMPLES = 32     # seeded configurations over which PD's joint inertias are bounded below
 
 
 class JointServo(Controller):
@@ -27,12 +32,47 @@ class JointServo(Controller):
         self._tau_raw = np.zeros(self.n)
 
     def set_gains(self, gains):
+        previous = getattr(self, "schedule", None)
         super().set_gains(gains)
         g = self.gains
         self._bounded = bool(np.isfinite(g.integral_limit).any())
         self._integrating = bool(g.ki.any())
-        # the gains the law uses this cycle (computed torque scales them with the state interval)
+        # the gains the law uses this cycle (scaled with the state interval: _apply_scale)
         self.kp, self.kv, self.ki, self.integral_limit = g.kp, g.kv, g.ki, g.integral_limit
+        per_unit_mass = self.unit_mass_inertia()
+        self.schedule = ServoSchedule(g.kp / per_unit_mass, g.kv / per_unit_mass, g.ki / per_unit_mass)
+        if previous is None or previous.interval is None:
+            self.bandwidth_scale = np.ones(self.n)
+            return
+        # the link's timing stays; ∫e goes from the old scale to the new one
+        self.schedule.interval = previous.interval
+        self._apply_scale(self.schedule.update(previous.interval), changed_gains=True)
+
+    def unit_mass_inertia(self):
+        """What the servo's gains are divided by to act on a unit mass (per joint)."""
+        return np.ones(self.n)
+
+    def _apply_scale(self, scale, changed_gains=False):
+        if not changed_gains and np.array_equal(scale, self.bandwidth_scale):
+            return
+        if self._integrating and hasattr(self, "integral"):
+            self.integral *= (self.bandwidth_scale / scale) ** 3
+        self.bandwidth_scale = scale.copy()
+        g = self.gains
+        cube = scale ** 3
+        self.kp, self.kv, self.ki = g.kp * scale * scale, g.kv * scale, g.ki * cube
+        self.integral_limit = g.integral_limit / cube
+
+    _lead = 0.0      # s from the state to the middle of the hold its effort gets
+
+    def _schedule(self, state, dt):
+        """The cycle's gains from the state interval dt and the state's latency; the lead of
+        the model terms (see ComputedTorqueController)."""
+        latency = getattr(state, "latency", 0.0) or 0.0
+        scale = self.schedule.update(dt, latency)
+        if scale is not self.bandwidth_scale and not (scale == self.bandwidth_scale).all():
+            self._apply_scale(scale)
+        self._lead = latency + 0.5 * dt if 0.0 < latency < 1.0 else 0.5 * dt
 
     def hold(self, state):
         return JointReference.hold(state.q)
@@ -85,6 +125,7 @@ class JointServo(Controller):
         return reference
 
     def _compute(self, q, qd, state, reference, dt):
+        self._schedule(state, dt)
         arrays, reason = self.reference_arrays(reference)
         if arrays is None:
             return ControlOutput.invalid(self.n, reason)
@@ -96,6 +137,10 @@ class JointServo(Controller):
 
 class JointPDController(JointServo):
     """τ = K_p e + K_v ė + K_i ∫e + G(θ): each joint its own servo, gravity fed forward.
+
+    The gains are scheduled on the state interval as computed torque's are, judged per unit of
+    the joint's smallest inertia m_j (K_p / m_j, ...: the loop each joint closes on itself); G is
+    evaluated at θ + θ̇ (L + dt/2), the middle of the hold, as computed torque's model terms.
 
     >>> import pathlib
     >>> from arm_kinematics import RobotModel
@@ -110,8 +155,22 @@ class JointPDController(JointServo):
 
     mode = "joint_pd"
 
+    def unit_mass_inertia(self):
+        """Per joint, the smallest diagonal of M (rotors included) over the joint centres and
+        INERTIA_SAMPLES seeded configurations within the limits (±π for a revolute joint
+        without them): the lightest the joint can be, where its servo is fastest. Once per model."""
+        cached = getattr(self, "_unit_mass", None)
+        if cached is None:
+            robot = self.robot
+            lower, upper = np.maximum(robot.lower, -np.pi), np.minimum(robot.upper, np.pi)
+            rng = np.random.default_rng(0)
+            poses = [0.5 * (lower + upper)] + [rng.uniform(lower, upper) for _ in range(INERTIA_SAMPLES)]
+            cached = self._unit_mass = np.min([np.diag(self.model.mass_matrix(q)) for q in poses], axis=0)
+        return cached
+
     def _law(self, q, qd, q_d, qd_d, qdd_d, integral):
-        return self.kp * (q_d - q) + self.kv * (qd_d - qd) + self.ki * integral + self.model.gravity(q)
+        return (self.kp * (q_d - q) + self.kv * (qd_d - qd) + self.ki * integral
+                + self.model.gravity(q + qd * self._lead))
 
     def _integral_gain(self, q):
         return np.diag(np.where(self.ki > 0.0, self.ki, 1.0))
@@ -139,37 +198,6 @@ class ComputedTorqueController(JointServo):
     """
 
     mode = "computed_torque"
-
-    def set_gains(self, gains):
-        previous = getattr(self, "schedule", None)
-        super().set_gains(gains)
-        g = self.gains
-        self.schedule = ServoSchedule(g.kp, g.kv, g.ki)
-        if previous is None or previous.interval is None:
-            self.bandwidth_scale = np.ones(self.n)
-            return
-        # the link's timing stays; ∫e goes from the old scale to the new one
-        self.schedule.interval = previous.interval
-        self._apply_scale(self.schedule.update(previous.interval), changed_gains=True)
-
-    def _apply_scale(self, scale, changed_gains=False):
-        if not changed_gains and np.array_equal(scale, self.bandwidth_scale):
-            return
-        if self._integrating and hasattr(self, "integral"):
-            self.integral *= (self.bandwidth_scale / scale) ** 3
-        self.bandwidth_scale = scale.copy()
-        g = self.gains
-        cube = scale ** 3
-        self.kp, self.kv, self.ki = g.kp * scale * scale, g.kv * scale, g.ki * cube
-        self.integral_limit = g.integral_limit / cube
-
-    def _compute(self, q, qd, state, reference, dt):
-        latency = getattr(state, "latency", 0.0) or 0.0
-        self._apply_scale(self.schedule.update(dt, latency))
-        self._lead = latency + 0.5 * dt if 0.0 < latency < 1.0 else 0.5 * dt
-        return super()._compute(q, qd, state, reference, dt)
-
-    _lead = 0.0      # s from the state to the middle of the hold its effort gets
 
     def _law(self, q, qd, q_d, qd_d, qdd_d, integral):
         servo = qdd_d + self.kv * (qd_d - qd) + self.kp * (q_d - q) + self.ki * integral

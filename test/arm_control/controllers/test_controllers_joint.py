@@ -60,8 +60,9 @@ def test_pd_law_is_the_servo_plus_newton_euler_gravity():
     ref = JointReference(Q0, np.zeros(6), np.zeros(6))
     out = pd.compute(MeasuredState(q, qd), ref, 0.002)
     e = Q0 - q
+    q_mid = q + qd * 0.001          # G at the middle of the 2 ms the effort is held for
     expected = gains.kp * e - np.array(gains.kv) * qd + np.array(gains.ki) * e * 0.002 + \
-        inverse_dynamics(puma, q, np.zeros(6), np.zeros(6))
+        inverse_dynamics(puma, q_mid, np.zeros(6), np.zeros(6))
     np.testing.assert_allclose(out.tau, expected, rtol=1e-10, atol=1e-10)
     np.testing.assert_allclose(out.integral, e * 0.002)         # ∫e of every joint (diagnostic)
 
