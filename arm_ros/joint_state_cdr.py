@@ -64,7 +64,10 @@ class JointStateReader:
         if not isinstance(data, (bytes, bytearray, memoryview)):
             return view_of_message(data)
         if data[:2] != LITTLE_ENDIAN_CDR:
-            return view_of_message(deserialize_message(bytes(data), JointState))
+            try:
+                return view_of_message(deserialize_message(bytes(data), JointState))
+            except RuntimeError as e:         # rclpy's RMWError: not a JointState either
+                raise ValueError(f"not a serialized sensor_msgs/JointState: {e}") from None
         view = JointStateView()
         try:
             view.sec, view.nanosec = _STAMP.unpack_from(data, HEADER)

@@ -66,7 +66,8 @@ def test_a_message_object_reads_as_its_bytes():
 def test_bytes_that_are_not_a_joint_state_are_a_value_error():
     reader = JointStateReader()
     good = serialize_message(JointState(name=["a", "b"], position=[1.0, 2.0]))
-    for bad in (good[:20], good[:12] + b"\xff\xff\xff\x7f" + good[16:], b"\x00\x01\x00\x00"):
+    for bad in (good[:20], good[:12] + b"\xff\xff\xff\x7f" + good[16:], b"\x00\x01\x00\x00",
+                b"\x00\x00\x00\x00" + b"\x01" * 20):     # the last: big endian, rclpy's to read
         with pytest.raises(ValueError, match="not a serialized sensor_msgs/JointState"):
             reader.read(bad)
 
