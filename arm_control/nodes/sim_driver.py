@@ -80,6 +80,7 @@ class SimDriver(Node):
         self.create_subscription(JointStateMsg, "joint_commands", self.on_command, RELIABLE, raw=True)
         self.commands = JointStateReader()
         self.clock = NodeClock(self)
+        self.every_joint = np.ones(self.model.n, dtype=bool)
         self.create_service(Trigger, "~/reset", self.on_reset)
         self.create_service(Trigger, "~/emergency_stop", self.on_emergency_stop)
         self.create_service(Trigger, "~/release", self.on_release)
@@ -200,9 +201,12 @@ class SimDriver(Node):
         field = self.sim.command_interface
         try:
             values = positions_from_joint_state(self.model, msg, field, require_all=False)
-            mask = ~np.isnan(values)
-            if not mask.any():
-                raise JointStateError(f"no {field} values")
+            if len(msg.name) == self.model.n:       # known names, none twice: every joint
+                mask = self.every_joint
+            else:
+                mask = ~np.isnan(values)
+                if not mask.any():
+                    raise JointStateError(f"no {field} values")
             accepted = self.sim.command(values, mask)       # NaN only where mask is False: not taken
         except (JointStateError, CommandError) as e:
             self.get_logger().warn(f"rejected /joint_commands: {e}", throttle_duration_sec=1.0)
