@@ -1,11 +1,12 @@
 """sensor_msgs/JointState read from and written to its serialized form (CDR) directly.
 
 On the 1 kHz loop the Python message is the dearest part of a JointState: rclpy builds one per
-take by calling every field's checking setter (measured on this 2-core machine: deserialising a
-6-joint state 10-20 µs, serialising 8-10 µs, against ~2 µs for the arrays read here and ~1 µs
-to fill a kept buffer). A subscription created with ``raw=True`` hands over the bytes, and a
-publisher publishes ``bytes`` as they are, so the hot path reads the arrays straight out of the
-CDR and writes its messages into a preallocated buffer.
+take by calling every field's checking setter (measured on this 2-core machine at load 19:
+deserialising a 6-joint state 13 µs, filling a kept message's three arrays and serialising it
+9-11 µs, against 5-8 µs to read stamp, names and arrays here and 1.5 µs to fill a kept
+buffer). A subscription created with ``raw=True`` hands over the bytes, and a publisher
+publishes ``bytes`` as they are, so the hot path reads the arrays straight out of the CDR and
+writes its messages into a preallocated buffer.
 
 The layout (XCDR1, as Fast DDS and Cyclone DDS write it; OMG DDS-XTypes 7.4.3): a 4-byte
 encapsulation header (00 01 = little endian), then the fields, each aligned to its own size
