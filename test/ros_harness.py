@@ -148,7 +148,7 @@ class RosGraph:
             if predicate():
                 return
             for p in self.processes:
-                if not p.alive():
+                if not p.alive() and not p.popen.exit_awaited:    # stopped and judged: no death
                     raise AssertionError(f"{p.name} died (exit {p.popen.returncode}) while waiting "
                                          f"for {what}")
             self.executor.spin_once(timeout_sec=0.02)

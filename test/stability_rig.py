@@ -52,6 +52,9 @@ class RealtimeRig:
         """controller_script: run this Python file as the controller instead of arm_controller
         (an experiment's variant of the node); with suite=True the others come from arm_bringup."""
         self.ros = ros
+        from arm_kinematics.robot_files import load_robot_source
+        # the chain's joints come first in /joint_states; a whole robot's others (fingers) follow
+        self.n = load_robot_source(robot, "", "", tip_link).model.n
         common = {"robot": robot, "tip_link": tip_link, "command_interface": "effort"}
         if suite:
             params = dict(common, **(driver or {}), **(controller or {}))
@@ -76,8 +79,8 @@ class RealtimeRig:
                        "the controller to drive (a non-zero applied effort)")
 
     def on_state(self, msg):
-        self.states.append((stamp_of(msg), np.array(msg.position), np.array(msg.velocity),
-                            np.array(msg.effort)))
+        self.states.append((stamp_of(msg), np.array(msg.position[:self.n]), np.array(msg.velocity[:self.n]),
+                            np.array(msg.effort[:self.n])))
 
     @property
     def now(self):

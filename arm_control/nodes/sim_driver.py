@@ -46,6 +46,8 @@ from arm_ros.common import (
     positions_from_joint_state,
     run_node,
 )
+from arm_ros.joint_state_cdr import JointStateReader
+from arm_ros.node_clock import NodeClock
 
 MAX_CATCH_UP = 0.25        # s of simulated time one tick may catch up; beyond it time is skipped
 LOCKSTEP_REPEAT = 0.5      # s without commands after which lockstep re-publishes its state
@@ -79,14 +81,18 @@ class SimDriver(Node):
         self.wrench_pub = self.create_publisher(WrenchStamped, "ft_sensor/wrench", RELIABLE_PUBLISHER)
         self.status_pub = self.create_publisher(DiagnosticStatus, "~/status", LATCHED)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10) if self.time_mode == "lockstep" else None
-        self.create_subscription(JointStateMsg, "joint_commands", self.on_command, RELIABLE)
+        # raw: on_command reads the serialized command itself (arm_ros.joint_state_cdr)
+        self.create_subscription(JointStateMsg, "joint_commands", self.on_command, RELIABLE, raw=True)
+        self.commands = JointStateReader()
+        self.clock = NodeClock(self)
+        self.every_joint = np.ones(self.model.n, dtype=bool)
         self.create_service(Trigger, "~/reset", self.on_reset)
         self.create_service(Trigger, "~/emergency_stop", self.on_emergency_stop)
         self.create_service(Trigger, "~/release", self.on_release)
-        self.messages = StateMessages(self.model, p.command_interface == "effort")
         self.held = p.held
+        self.messages = StateMessages(self.model, p.command_interface == "effort",
+                                      self.held.names if self.held else ())
         if self.held:
-            self.messages.state.name = self.joint_names + self.held.names
             self.create_subscription(Float64, "~/gripper_command", self.on_gripper_command, RELIABLE)
         self.last_command_time = None
         self.commanded = False          # a command was accepted since start-up (or the last reset)
@@ -198,18 +204,26 @@ class SimDriver(Node):
         return response
 
     # ---- commands and time ---------------------------------------------------------------
-    def on_command(self, msg):
-        stamp = msg.header.stamp
-        stamp = (stamp.sec, stamp.nanosec)
+    def on_command(self, data):
+        """A /joint_commands message: its bytes (the raw subscription) or a JointState."""
+        try:
+            msg = self.commands.read(data)
+        except ValueError as e:
+            self.get_logger().warn(f"rejected /joint_commands: {e}", throttle_duration_sec=1.0)
+            return
+        stamp = (msg.sec, msg.nanosec)
         lockstep = self.time_mode == "lockstep"
         if lockstep and stamp != (0, 0) and stamp == self.stepped_stamp:
             return      # a second answer to a state already stepped (the controller resent it)
         field = self.sim.command_interface
         try:
             values = positions_from_joint_state(self.model, msg, field, require_all=False)
-            mask = ~np.isnan(values)
-            if not mask.any():
-                raise JointStateError(f"no {field} values")
+            if len(msg.name) == self.model.n:       # known names, none twice: every joint
+                mask = self.every_joint
+            else:
+                mask = ~np.isnan(values)
+                if not mask.any():
+                    raise JointStateError(f"no {field} values")
             accepted = self.sim.command(values, mask)       # NaN only where mask is False: not taken
         except (JointStateError, CommandError) as e:
             self.get_logger().warn(f"rejected /joint_commands: {e}", throttle_duration_sec=1.0)
@@ -281,30 +295,26 @@ class SimDriver(Node):
             self.publish_state()
 
     def stamp(self):
-        if self.time_mode == "lockstep":
-            sec, nanosec = divmod(int(round(self.sim.time * 1e9)), 1_000_000_000)
-            return TimeMsg(sec=sec, nanosec=nanosec)
-        return self.get_clock().now().to_msg()
+        """(sec, nanosec) of the state now: simulated time in lockstep, else the node clock's."""
+        nanoseconds = (int(round(self.sim.time * 1e9)) if self.time_mode == "lockstep"
+                       else self.clock.nanoseconds())
+        return divmod(nanoseconds, 1_000_000_000)
 
     def publish_state(self):
-        stamp = self.stamp()
+        sec, nanosec = self.stamp()
         # /clock and the wrench only when someone listens (each publish costs as much as the state's;
         # both topics are volatile, so a reader joining later misses nothing it could have had).
         if self.clock_pub is not None and self.clock_pub.get_subscription_count():
-            self.clock_pub.publish(Clock(clock=stamp))
+            self.clock_pub.publish(Clock(clock=TimeMsg(sec=sec, nanosec=nanosec)))
         # The wrench first: a controller woken by the state then most likely has the matching one.
         m = self.messages
         wrench_T = self.sensor.measure(self.sim.measure_contact())      # drawn always: seeded noise
         if self.wrench_pub.get_subscription_count():
-            self.wrench_pub.publish(m.wrench(stamp, wrench_T))
-        msg = m.joint_state(stamp, self.sim.state)
-        if self.held:           # the joints off the chain after the chain's (lists kept between moves)
+            self.wrench_pub.publish(m.wrench(sec, nanosec, wrench_T))
+        if self.held:           # the joints off the chain, after the chain's
             self.held.advance(self.sim.time)
-            msg.position.extend(self.held.position_list)
-            msg.velocity.extend(self.held.velocity_list)
-            if m.with_effort:
-                msg.effort.extend(self.held.effort_list)
-        self.state_pub.publish(msg)
+            m.hold(self.held.position_list, self.held.velocity_list)
+        self.state_pub.publish(m.joint_state(sec, nanosec, self.sim.state))
 
 
 def main(args=None):

@@ -78,7 +78,7 @@ PARAMETERS = ROBOT_PARAMETERS + (
               "component of /ft_sensor/wrench", "N·m", 0.0, 1000.0, read_only=True),
     Parameter("ft_noise_seed", 0, "Seed of the force sensor's noise generator", "", 0, 2**31 - 1,
               read_only=True),
-    Parameter("publish_off_chain_joints", False, "Publish the URDF's movable joints off the base-tip "
+    Parameter("publish_off_chain_joints", True, "Publish the URDF's movable joints off the base-tip "
               "chain (a gripper's fingers) in joint_states after the chain's, held at rest (0, or "
               "mid-range where 0 is within 10 % of a limit) and moved by ~/gripper_command",
               read_only=True),

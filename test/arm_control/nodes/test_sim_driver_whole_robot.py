@@ -16,7 +16,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from arm_control.ros.trajectory_action import FollowJointTrajectory
 from arm_kinematics.robot_files import load_robot_source
 from arm_kinematics.robot_tree import tree_from_urdf
-from arm_ros.common import RELIABLE, JointStateError, positions_from_joint_state
+from arm_ros.common import RELIABLE
 
 sys.path.insert(0, str(Path(__file__).parents[2]))
 from stability_rig import PANDA  # noqa: E402
@@ -101,28 +101,18 @@ def test_gripper_command_moves_the_fingers_at_their_velocity_limit(ros, panda):
     assert list(step(ros, states, commands, panda.joint_names, hold).position[7:]) == [0.02, 0.02]
 
 
-def test_off_by_default(ros, panda):
-    ros.start("sim_driver", {"robot": PANDA[0], "tip_link": PANDA[1]})
+def test_on_by_default_and_off_when_asked(ros, panda):
+    # on by default: RViz and MoveIt see the whole model; off: the chain alone, as before
+    on = ros.start("sim_driver", {"robot": PANDA[0], "tip_link": PANDA[1]})
     states = []
     ros.node.create_subscription(JointState, "/joint_states", states.append, RELIABLE)
     ros.spin_until(lambda: states, 30.0, "a joint state")
-    assert list(states[-1].name) == panda.joint_names
+    assert list(states[-1].name) == panda.joint_names + FINGERS
+    assert on.stop() == 0
+    ros.start("sim_driver", {"robot": PANDA[0], "tip_link": PANDA[1], "publish_off_chain_joints": False})
+    ros.spin_until(lambda: list(states[-1].name) == panda.joint_names, 30.0, "a state of the chain alone")
 
 
-def consumers_read_whole_robots():
-    """positions_from_joint_state (arm_ros/common.py) can ignore joints off the chain: the change
-    the report of issue 20 asks for, with arm_controller's name check. Until then: skipped."""
-    model = load_robot_source(PANDA[0], "", "", PANDA[1]).model
-    state = JointState(name=model.joint_names + FINGERS, position=[0.0] * 9)
-    try:
-        positions_from_joint_state(model, state, ignore_unknown=True)
-    except (TypeError, JointStateError):      # TypeError: no such option yet
-        return False
-    return True
-
-
-@pytest.mark.skipif(not consumers_read_whole_robots(), reason="positions_from_joint_state rejects "
-                    "joints off the chain (arm_ros/common.py; see the report of issue 20)")
 @pytest.mark.parametrize("interface", ["position", "effort"])
 def test_the_controller_moves_the_chain_while_the_fingers_hold(ros, panda, interface):
     common = {"robot": PANDA[0], "tip_link": PANDA[1], "command_interface": interface}
