@@ -16,6 +16,7 @@ import numpy as np
 
 from arm_control.controllers import CartesianReference, JointReference, MeasuredState
 from arm_control.trajectory_execution import (
+    GOAL_TOLERANCE_VIOLATED,
     PATH_TOLERANCE_VIOLATED,
     RUNNING,
     ActiveTrajectory,
@@ -216,8 +217,8 @@ class ControlLoop:
             code, message = check_tolerances(active, t, desired, q, qd, self.model.joint_names)
             if code != RUNNING:
                 self._finish_goal(code, message)
-                if code == PATH_TOLERANCE_VIOLATED:
-                    self._hold_here(state)
+                if code in (PATH_TOLERANCE_VIOLATED, GOAL_TOLERANCE_VIOLATED):
+                    self._hold_here(state)      # as JTC: a failed goal holds where the arm is
                 else:
                     self.reference = JointReference(*active.hold_end)
         return CycleResult(out.tau, "", reference, out)
