@@ -16,6 +16,9 @@ robot_state_publisher's does (the services speak the model's own frame names). A
 with joints the URDF does not have, a chain carried in part, NaN or wrong lengths gets a
 throttled warning and no output.
 """
+import math
+import time
+
 import numpy as np
 from arm_interfaces.msg import ErrorCode
 from arm_interfaces.srv import ComputeFK
@@ -52,9 +55,15 @@ from arm_ros.live_parameters import follow_parameters
 # tf2_ros' broadcaster QoS: /tf keep-last 100 reliable; /tf_static one latched message.
 TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 
-PARAMETERS = ROBOT_PARAMETERS + (FRAME_PREFIX,
+# The rows a user may set at run time; the robot and frame_prefix are fixed.
+RUN_TIME_PARAMETERS = (
     Parameter("publish_link_poses", True, "Publish link_poses (every link frame) on each joint state"),
+    Parameter("max_rate", 0.0, "Most tool_pose, tool_twist, link_poses and /tf updates per second "
+              "(robot_state_publisher's publish_frequency); 0 = one per joint_states message. A "
+              "state skipped costs only its reading: at a 1 kHz driver, 100 frees most of this "
+              "node's CPU", "Hz", 0.0, 10000.0),
 )
+PARAMETERS = ROBOT_PARAMETERS + (FRAME_PREFIX,) + RUN_TIME_PARAMETERS
 
 
 class ForwardKinematics(Node):
@@ -63,7 +72,8 @@ class ForwardKinematics(Node):
         self.model = declare_robot(self)     # also sets self.robot_urdf
         self.backend = KinematicsBackend(self.model)    # Pinocchio: the fast single-call path
         p = declare_parameters(self, PARAMETERS)
-        self.publish_link_poses, prefix = p.publish_link_poses, p.frame_prefix
+        prefix, self.last_update = p.frame_prefix, -math.inf
+        self.on_parameters(vars(p))
         self.base_frame_id = prefix + self.model.base_frame
         self.frame_names = frozenset(self.model.frame_names)
         self.pose_pub = self.create_publisher(PoseStamped, "tool_pose", RELIABLE_PUBLISHER)
@@ -82,13 +92,14 @@ class ForwardKinematics(Node):
         self.create_subscription(JointState, "joint_states", joint_states_callback(
             self.states, self.on_joint_states, self.warn_throttled), RELIABLE)
         self.create_service(ComputeFK, "compute_fk", self.on_compute_fk)
-        follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS) + 1:], self.on_parameters)
+        follow_parameters(self, RUN_TIME_PARAMETERS, self.on_parameters)
         self.get_logger().info(f"{self.model.name}: publishing /tf, /tf_static, tool_pose, tool_twist, "
                                f"link_poses in {self.get_namespace()}"
                                + (f", frames prefixed {prefix!r}" if prefix else ""))
 
     def on_parameters(self, values):
         self.publish_link_poses = values["publish_link_poses"]
+        self.min_period = 1.0 / values["max_rate"] if values["max_rate"] > 0 else 0.0
 
     # ---- topics -------------------------------------------------------------------------
     def warn_throttled(self, text):
@@ -108,6 +119,11 @@ class ForwardKinematics(Node):
 
     def on_joint_state(self, msg, q, qd):
         self.latest_q = q
+        if self.min_period:
+            now = time.monotonic()
+            if now - self.last_update < self.min_period:
+                return
+            self.last_update = now
         tool = PoseStamped()
         tool.header.stamp, tool.header.frame_id = msg.header.stamp, self.base_frame_id
         tool.pose = pose_from_xyz_quat_xyzw(self.backend.tool_pose_xyz_quat_xyzw(q))

@@ -28,14 +28,15 @@ from arm_ros.common import (
 from arm_ros.conversions import pose_from_transform
 from arm_ros.live_parameters import follow_parameters
 
-PARAMETERS = ROBOT_PARAMETERS + (
-    FRAME_PREFIX,
+# The rows a user may set at run time (sizes and rate); the robot and frame_prefix are fixed.
+RUN_TIME_PARAMETERS = (
     Parameter("link_radius", 0.02, "Radius of the link cylinders", "m", 1e-4, 1.0),
     Parameter("joint_radius", 0.035, "Radius of the spheres at the link frame origins", "m", 1e-4, 1.0),
     Parameter("triad_length", 0.1, "Length of the tool triad's arrows", "m", 1e-4, 10.0),
     Parameter("max_rate", 30.0, "Most MarkerArrays per second; 0 = one per /joint_states", "Hz",
               0.0, 1000.0),
 )
+PARAMETERS = ROBOT_PARAMETERS + (FRAME_PREFIX,) + RUN_TIME_PARAMETERS
 KINDS = {"sphere": Marker.SPHERE, "cylinder": Marker.CYLINDER, "arrow": Marker.ARROW}
 
 
@@ -55,7 +56,7 @@ class RobotMarkers(Node):
             self.get_logger().warn(text, throttle_duration_sec=2.0)
         self.create_subscription(JointState, "joint_states",
                                  joint_states_callback(states, self.on_joint_state, warn), RELIABLE)
-        follow_parameters(self, PARAMETERS[len(ROBOT_PARAMETERS) + 1:], self.on_parameters)
+        follow_parameters(self, RUN_TIME_PARAMETERS, self.on_parameters)
         self.get_logger().info(f"{self.model.name}: publishing robot_markers in {self.get_namespace()}")
 
     def on_parameters(self, values):

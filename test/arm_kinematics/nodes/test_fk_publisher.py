@@ -267,3 +267,38 @@ def test_transform_from_pose_is_the_quaternion_formula_and_names_bad_fields():
         setattr(getattr(pose, part), name, value)
         with pytest.raises(PoseError, match=match):
             transform_from_pose(pose, "target")
+
+
+def test_max_rate_caps_the_updates_and_zero_answers_every_state(ros, puma):
+    """max_rate (robot_state_publisher's publish_frequency): at most max_rate updates per second
+    of the node's own time, whatever the state rate. The node's work lies between the first
+    state the test sent and the last pose it received, so that span bounds the count on any
+    machine load. Set to 0 at run time, each state gets its pose again."""
+    import time
+
+    from service_probes import set_parameters, value_of
+    path, model = puma
+    rate = 20.0
+    ros.start("fk_publisher", {"robot": path, "max_rate": rate})
+    poses = []
+    ros.node.create_subscription(PoseStamped, "/tool_pose", lambda m: poses.append((time.monotonic(), m)),
+                                 RELIABLE)
+    states = ros.node.create_publisher(JointState, "/joint_states", RELIABLE)
+    ros.wait_for_subscriber(states)
+    state = JointState(name=model.joint_names, position=[0.1] * 6)
+    first = time.monotonic()
+    for k in range(1, 601):          # 600 states, one every 2 ms or slower (200 Hz and less)
+        state.header.stamp.sec = k
+        states.publish(state)
+        due = first + 0.002 * k
+        ros.spin_until(lambda due=due: time.monotonic() >= due, 10.0, "the next state's time")
+    ros.spin_until(lambda: poses and time.monotonic() - poses[-1][0] > 0.5, 30.0, "the poses to stop")
+    span = poses[-1][0] - first
+    assert 2 <= len(poses) <= rate * span + 1, f"{len(poses)} poses in {span:.2f} s at max_rate {rate:g}"
+
+    result, = set_parameters(ros, "forward_kinematics", {"max_rate": value_of("double", 0.0)})
+    assert result.successful, result.reason
+    for k in (1001, 1002, 1003):
+        state.header.stamp.sec = k
+        ros.spin_until(lambda: any(m.header.stamp.sec == k for _, m in poses) or states.publish(state),
+                       20.0, f"the pose of state {k}")
