@@ -300,5 +300,5 @@ def test_max_rate_caps_the_updates_and_zero_answers_every_state(ros, puma):
     assert result.successful, result.reason
     for k in (1001, 1002, 1003):
         state.header.stamp.sec = k
-        ros.spin_until(lambda: any(m.header.stamp.sec == k for _, m in poses) or states.publish(state),
+        ros.spin_until(lambda k=k: any(m.header.stamp.sec == k for _, m in poses) or states.publish(state),
                        20.0, f"the pose of state {k}")
