@@ -123,8 +123,8 @@ def analytic_peer(name):
     raw_cpu, theirs_cpu = cpu_time_per_call(lambda T: kernel.candidates(T, zero), wrist,
                                             bot.IK, eaik_goals)
     print(f"peers.{name}.closed_form_only.cpu_time_ours_eaik: {raw_cpu:.1f} us, {theirs_cpu:.1f} us "
-          f"per call, {raw_cpu / theirs_cpu:.2f} x (the same work on both sides: every closed-form candidate, no "
-          f"limits, no FK check; thread CPU time, best of {CPU_SWEEPS})")
+          f"per call, {raw_cpu / theirs_cpu:.2f} x (the same work on both sides: every closed-form "
+          f"candidate, no limits, no FK check; thread CPU time, best of {CPU_SWEEPS})")
     print(f"peers.{name}.all_solutions.python_formulation: {1e6 * np.mean(python_t):.1f} us mean "
           f"(the Python formulation the kernel ports, 200 goals)")
     backend = 1e6 * np.mean(backend_t)
