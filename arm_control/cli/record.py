@@ -5,6 +5,8 @@ are forwarded to the recorder; its exit code is this command's. `arm-suite bag i
 reads it. The recorder's other parameters: `bag_recorder --help`.
 ros2 CLI equivalent: ros2 bag record -s mcap -o OUTPUT [TOPIC ...]   (or -a)
 """
+import os
+
 from arm_control.bag.writer import COMPRESSION  # pure (no rclpy): the recorder's own choices
 from arm_control.cli._node_process import run_node
 
@@ -22,5 +24,7 @@ def add_arguments(parser):
 
 
 def run(args):
-    return run_node("bag_recorder", {"output": args.output, "topics": args.topics or [""],
+    # the path the user typed, made absolute here ('../run' is theirs to choose: the recorder
+    # itself refuses '..')
+    return run_node("bag_recorder", {"output": os.path.abspath(args.output), "topics": args.topics or [""],
                                      "compression": args.compression})

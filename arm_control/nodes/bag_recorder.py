@@ -42,6 +42,7 @@ from std_srvs.srv import Trigger
 
 from arm_control.bag.definitions import UnknownTypeError
 from arm_control.bag.metadata import BagError
+from arm_control.bag.output_path import bag_output_path
 from arm_control.bag.writer import BagWriter, remove_empty_bag
 from arm_control.bag.writer_process import BagWriterProcess, set_realtime_priority
 from arm_control.nodes.bag_recorder_parameters import PARAMETERS
@@ -101,7 +102,7 @@ class BagRecorder(Node):
             self.exclude = re.compile(exclude) if exclude else None
         except re.error as e:
             raise ValueError(f"parameter 'exclude' is not a regular expression: {e}") from None
-        output = output or time.strftime("bag_%Y_%m_%d-%H_%M_%S", time.gmtime())
+        output = bag_output_path(output, p.output_root)     # ValueError naming the field
         options = dict(compression=compression, max_bag_size=max_size, max_bag_duration=max_duration)
         if in_child:
             self.writer = BagWriterProcess(output, realtime_priority=priority, **options)   # BagError: exit 2

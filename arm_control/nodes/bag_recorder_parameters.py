@@ -9,8 +9,12 @@ DEFAULT_EXCLUDE = r"^/(rosout|parameter_events)$"
 
 PARAMETERS = (
     Parameter("output", "",
-              "Bag directory to create (must not exist); empty = bag_<UTC date-time> in the "
-              "working directory",
+              "Bag directory to create (nothing may exist under that name; no '..'); empty = "
+              "bag_<UTC date-time>; relative to output_root (or the working directory)",
+              read_only=True),
+    Parameter("output_root", "",
+              "Existing directory the bag must lie in, symlinks resolved ('' = no bound beyond "
+              "output itself)",
               read_only=True),
     Parameter("topics", [""],
               "Topics to record; [''] = every topic, also those appearing later",

@@ -18,7 +18,7 @@ def test_recorder_refuses_an_existing_or_unwritable_output(ros, tmp_path):
     existing.mkdir()
     (existing / "metadata.yaml").write_text("somebody else's bag")
     code, log = exit_code_and_log(start_recorder(ros, existing))
-    assert code == 2 and f"{existing}: output bag directory already exists" in log
+    assert code == 2 and f"parameter 'output': {existing} already exists (a directory)" in log
     assert "Traceback" not in log
     assert os.listdir(existing) == ["metadata.yaml"]
     assert (existing / "metadata.yaml").read_text() == "somebody else's bag"
