@@ -4,12 +4,14 @@
     arm-bag info run1 --json
     arm-bag export run1 --topic /joint_states --fields position,velocity[0] --output q.csv
     arm-bag recover run1                    # after the recorder was killed (SIGKILL, power cut)
+    arm-bag types run1                      # build the types run1 uses that are not installed
 
 Exit codes: 0 done, 1 the bag could not be read or written (the message says which file), 2 bad
 arguments.
 """
 import argparse
 import json
+import os
 import sys
 
 from arm_control.bag.metadata import BagError
@@ -21,7 +23,7 @@ def _parser():
     p = argparse.ArgumentParser(prog="arm-bag", description="Inspect, export and recover MCAP bags "
                                 "(rosbag2 Jazzy layout).", epilog="examples:\n" + EXAMPLES,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = p.add_subparsers(dest="command", required=True, metavar="{info,export,recover}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="{info,export,recover,types}")
     info = sub.add_parser("info", help="topics, types, counts, duration, size, compression")
     info.add_argument("bag", help="bag directory or .mcap file")
     info.add_argument("--json", action="store_true", help="print a JSON object instead of text")
@@ -35,7 +37,41 @@ def _parser():
     recover = sub.add_parser("recover", help="make a killed recorder's bag readable again")
     recover.add_argument("bag", help="bag directory")
     recover.add_argument("--json", action="store_true", help="print the result as JSON")
+    types = sub.add_parser("types", help="build the message types the bag uses but the install lacks, "
+                           "from the definitions in the bag (bag_player then plays them)")
+    types.add_argument("bag", help="bag directory or .mcap file")
+    types.add_argument("--prefix", help="where to install them (default $ARM_BAG_TYPES or "
+                       "~/.cache/arm_suite/bag_types: where bag_player looks)")
     return p
+
+
+def _types(args):
+    from arm_control.bag.definitions import type_hash
+    from arm_control.bag.reader import BagReader
+    from arm_control.bag.type_build import build_types, default_prefix, type_installed, use_prefix
+    prefix = os.path.abspath(args.prefix or default_prefix())
+    with BagReader(args.bag) as reader:
+        channels = list(reader.channels.values())
+    if all(type_installed(c.type) for c in channels):
+        print(f"{args.bag}: every message type is installed; nothing to build")
+        return
+    built, refused = build_types(channels, prefix)
+    use_prefix(prefix)
+    recorded = {c.type: c.type_description_hash for c in channels}
+    for package, names in sorted(built.items()):
+        for name in names:
+            ours, theirs = type_hash(name), recorded.get(name, "")
+            check = ("its type hash is the recorded one" if ours and ours == theirs else
+                     "no hash recorded to compare" if not theirs else
+                     f"TYPE HASH DIFFERS from the recorded one ({ours} != {theirs})")
+            print(f"built {name} ({package}): {check}")
+    for name, reason in sorted(refused.items()):
+        print(f"cannot build {name} from the bag: {reason}")
+    if built:
+        where = "" if prefix == os.path.abspath(default_prefix()) else f" -p type_prefix:={prefix}"
+        print(f"installed into {prefix}; play with: bag_player -p bag:={args.bag}{where}")
+    if refused:
+        raise ValueError(f"{len(refused)} type(s) of {args.bag} cannot be built from its definitions")
 
 
 def _info(args):
@@ -45,8 +81,6 @@ def _info(args):
 
 
 def _export(args):
-    import os
-
     from arm_control.bag.info import export_csv
     if os.path.exists(args.output):
         raise BagError(f"{args.output}: output file already exists (nothing was overwritten)")
@@ -87,8 +121,8 @@ def _recover(args):
 def main(argv=None):
     args = _parser().parse_args(sys.argv[1:] if argv is None else argv)
     try:
-        {"info": _info, "export": _export, "recover": _recover}[args.command](args)
-    except (BagError, LookupError, OSError, ValueError) as e:
+        {"info": _info, "export": _export, "recover": _recover, "types": _types}[args.command](args)
+    except (BagError, LookupError, OSError, RuntimeError, ValueError) as e:
         print(f"arm-bag {args.command}: error: {e}", file=sys.stderr)
         return 1
     return 0

@@ -23,11 +23,24 @@ from arm_control.bag.definitions import UnknownTypeError
 from arm_control.bag.metadata import BagError
 from arm_control.bag.playback import PlaybackClock
 from arm_control.bag.reader import BagReader
+from arm_control.bag.type_build import use_prefix
 from arm_control.bag.writer_process import set_realtime_priority
 from arm_control.ros.bag_qos import message_class, playback_qos
 from arm_ros.common import Parameter, declare_parameters, run_node
 
 ACK_TIMEOUT = 10.0      # s: how long the end of a bag waits for reliable subscribers' acks
+
+
+def unplayable_line(missing, foreign, path):
+    """One line: the topics that cannot be played, why, and how to get them played.
+    missing: {type: [topics]} not installed; foreign: {topic: format} not in CDR."""
+    parts = [f"{t} is not installed ({', '.join(topics)})" for t, topics in sorted(missing.items())]
+    parts += [f"{t} is in serialization format {f!r} (only CDR is played)"
+              for t, f in sorted(foreign.items())]
+    how = f"; build the missing types from the bag's own definitions with `arm-bag types {path}`" \
+        if missing else ""
+    return f"{sum(map(len, missing.values())) + len(foreign)} topic(s) cannot be played: " \
+        f"{'; '.join(parts)}{how}"
 
 
 def parse_remaps(entries):
@@ -58,6 +71,14 @@ PARAMETERS = (
               "SCHED_FIFO priority of the publishing thread (needs CAP_SYS_NICE); 0 = normal "
               "scheduling",
               "", 0, 99, read_only=True),
+    Parameter("type_prefix", "",
+              "Where `arm-bag types` built the bag's types that are not installed ('' = "
+              "$ARM_BAG_TYPES or ~/.cache/arm_suite/bag_types)",
+              read_only=True),
+    Parameter("skip_missing_types", False,
+              "Play the topics whose type is installed and skip the others (default: refuse "
+              "to start, naming them)",
+              read_only=True),
     Parameter("timing_report", "",
               "Write publish-time errors (JSON) to this file at the end; '' = no file",
               read_only=True),
@@ -90,21 +111,29 @@ class BagPlayer(Node):
         if unknown:
             raise ValueError(f"parameter 'topics': {', '.join(sorted(unknown))} not in the bag "
                              f"(it has {', '.join(sorted(self.reader.channels))})")
+        use_prefix(p.type_prefix)       # types built from bags: after the installed ones
         self.publishers_by_topic = {}
+        missing, foreign = {}, {}       # type -> its topics not installed; topic -> format
         for topic, channel in sorted(self.reader.channels.items()):
             if wanted and topic not in wanted:
                 continue
             if channel.message_encoding != "cdr":
-                self.get_logger().error(f"not playing {topic}: serialization format "
-                                        f"{channel.message_encoding!r} is not CDR")
+                foreign[topic] = channel.message_encoding
                 continue
             try:
                 msg_type = message_class(channel.type)
-            except UnknownTypeError as e:
-                self.get_logger().error(f"not playing {topic}: {e}")
+            except UnknownTypeError:
+                missing.setdefault(channel.type, []).append(topic)
                 continue
             qos = playback_qos(channel.offered_qos_profiles)
             self.publishers_by_topic[topic] = self.create_publisher(msg_type, remap.get(topic, topic), qos)
+        if missing or foreign:
+            what = unplayable_line(missing, foreign, path)
+            if not self.publishers_by_topic:
+                raise ValueError(f"nothing of {path} can be played: {what}")
+            if not p.skip_missing_types:
+                raise ValueError(f"{what}; or play the others with -p skip_missing_types:=true")
+            self.get_logger().warn(f"skipping them: {what}")
         if not self.publishers_by_topic:
             raise ValueError(f"{path}: no topic of the bag can be played")
         self.clock_pub = self.create_publisher(Clock, "/clock", 10) if clock else None
