@@ -9,7 +9,14 @@ ceiling of the player's timing). Figures are marked against the targets of issue
 first two ramps); player p99 timing error <= 1 ms.
 
 Durations: ARM_BENCH_BAG_SECONDS (default 60: the 1 kHz + six topics run),
-ARM_BENCH_FLOOD_SECONDS (default 5 per rate step), ARM_BENCH_PLAY_SECONDS (default 10).
+ARM_BENCH_FLOOD_SECONDS (default 5 per rate step), ARM_BENCH_PLAY_SECONDS (default 10),
+ARM_BENCH_PLAY_RUNS (default 3 per case: the machine is shared, one run says little).
+
+The player's figure: lateness of a message = the monotonic time at which its publish() returned
+minus the time it was due (bag start + (log time - first log time) / rate, from the moment the
+playing starts); p50 / p99 over every message of the run. "wake" is the same taken just before
+publish() (what the schedule alone achieved). Each figure has the 1-minute load average of the
+machine beside it.
 """
 import json
 import os
@@ -25,6 +32,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "test"))
 BAG_SECONDS = float(os.environ.get("ARM_BENCH_BAG_SECONDS", "60"))
 FLOOD_SECONDS = float(os.environ.get("ARM_BENCH_FLOOD_SECONDS", "5"))
 PLAY_SECONDS = float(os.environ.get("ARM_BENCH_PLAY_SECONDS", "10"))
+PLAY_RUNS = int(os.environ.get("ARM_BENCH_PLAY_RUNS", "3"))
 FLOOD_RATES = (10_000, 20_000, 30_000, 40_000, 60_000)
 TARGET_RATE = 20_000
 TARGET_P99_S = 1e-3
@@ -103,7 +111,7 @@ def report_recording(label, sent, recorded, wall, cpu, size, duration):
     n_sent, n_rec = sum(sent.values()), sum(recorded.get(t, 0) for t in sent)
     lost = n_sent - n_rec
     per_msg = {k: v / max(n_rec, 1) * 1e6 for k, v in cpu.items()}
-    print(f"{label}: sent {n_sent}, recorded {n_rec}, lost {lost}; {n_rec / duration:,.0f} msg/s, "
+    print(f"{label} ({load()}): sent {n_sent}, recorded {n_rec}, lost {lost}; {n_rec / duration:,.0f} msg/s, "
           f"{size / duration / 1e6:.2f} MB/s of bag; CPU per message: recorder (rclpy take + callback + "
           f"pipe) {per_msg['recorder']:.1f} us, writer process (mcap) {per_msg['writer']:.1f} us; "
           f"CPU over the run ({wall:.0f} s incl. matching and tail): recorder "
@@ -164,7 +172,12 @@ def play(graph, tmp, bag, **params):
     graph.processes.remove(player)
     graph.node.destroy_subscription(sub)
     result = json.loads(report.read_text())
-    return result["sent"], result["p50_s"], result["p99_s"]
+    wake = np.percentile(result["wake_errors_s"], [50, 99]) if result.get("wake_errors_s") else (0.0, 0.0)
+    return result["sent"], result["p50_s"], result["p99_s"], wake
+
+
+def load():
+    return f"load {os.getloadavg()[0]:.1f}"
 
 
 def run():
@@ -189,15 +202,17 @@ def run():
                       f"-> {mark(best >= 0.98 * TARGET_RATE)} (>= {TARGET_RATE:,}; pacing within 2 %)")
             from arm_control.bag.playback import SPIN_WINDOW
             ref50, ref99 = scheduling_reference()
-            print(f"reference: scheduling loop alone (sleep + {SPIN_WINDOW * 1e3:g} ms spin), 1 kHz: "
-                  f"p50 {ref50 * 1e3:.3f} ms, p99 {ref99 * 1e3:.3f} ms")
+            print(f"reference: scheduling loop alone (sleep + {SPIN_WINDOW * 1e3:g} ms spin), 1 kHz "
+                  f"({load()}): p50 {ref50 * 1e3:.3f} ms, p99 {ref99 * 1e3:.3f} ms")
             bag = play_bag(tmp)
             for label, params in (("normal scheduling", {}),
                                   ("realtime_priority 10", {"realtime_priority": 10})):
-                n, p50, p99 = play(graph, tmp, bag, **params)
-                print(f"bag_player, {label}, 1 kHz JointState for {PLAY_SECONDS:g} s ({n} messages, one "
-                      f"subscriber): timing error p50 {p50 * 1e3:.3f} ms, p99 {p99 * 1e3:.3f} ms "
-                      f"-> {mark(p99 <= TARGET_P99_S)} (p99 <= 1 ms)")
+                for run_number in range(1, PLAY_RUNS + 1):
+                    n, p50, p99, wake = play(graph, tmp, bag, **params)
+                    print(f"bag_player, {label}, run {run_number}/{PLAY_RUNS}, 1 kHz JointState for "
+                          f"{PLAY_SECONDS:g} s ({n} messages, one subscriber; {load()}): lateness p50 "
+                          f"{p50 * 1e3:.3f} ms, p99 {p99 * 1e3:.3f} ms (wake p50 {wake[0] * 1e3:.3f}, "
+                          f"p99 {wake[1] * 1e3:.3f} ms) -> {mark(p99 <= TARGET_P99_S)} (p99 <= 1 ms)")
         finally:
             graph.close()
     print(f"load average at end: {os.getloadavg()[0]:.1f}")

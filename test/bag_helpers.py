@@ -16,6 +16,22 @@ TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 JOINT_STATE = "sensor_msgs/msg/JointState"
 
 
+# What a test subscriber of played messages uses: reliable, deep enough for a whole bag burst.
+RELIABLE_DEPTH = 10000
+
+
+def reliable_qos():
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    return QoSProfile(depth=RELIABLE_DEPTH, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def same_cdr(sent, recorded):
+    """Byte-identical but for the 0-3 zero bytes Fast DDS pads a serialized payload with to a
+    multiple of 4 (rosbag2's writer stored it unpadded)."""
+    return (len(sent) == len(recorded) or (len(sent) % 4 == 0 and 0 < len(sent) - len(recorded) < 4)) \
+        and sent[:len(recorded)] == recorded and not any(sent[len(recorded):])
+
+
 def joint_state_cdr(seq, n=6):
     T = TYPESTORE.types
     msg = T[JOINT_STATE](

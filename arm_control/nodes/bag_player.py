@@ -8,7 +8,9 @@ every recorded publisher offered it), on the original timing scaled by `rate`, f
 Scheduling is arm_control.bag.playback (pure); the publishing runs in its own thread so the
 services stay responsive. `timing_report` writes publish-time errors for the benchmark.
 """
+import gc
 import json
+import sys
 import threading
 import time
 
@@ -21,68 +23,16 @@ from std_srvs.srv import Trigger
 
 from arm_control.bag.definitions import UnknownTypeError
 from arm_control.bag.metadata import BagError
-from arm_control.bag.playback import PlaybackClock
+from arm_control.bag.playback import PlaybackClock, ReadAhead
 from arm_control.bag.reader import BagReader
 from arm_control.bag.type_build import use_prefix
 from arm_control.bag.writer_process import set_realtime_priority
+from arm_control.nodes.bag_player_parameters import PARAMETERS, parse_remaps, unplayable_line
 from arm_control.ros.bag_qos import message_class, playback_qos
-from arm_ros.common import Parameter, declare_parameters, run_node
+from arm_ros.common import declare_parameters, run_node
 
+GIL_SWITCH_INTERVAL = 0.0002  # s
 ACK_TIMEOUT = 10.0      # s: how long the end of a bag waits for reliable subscribers' acks
-
-
-def unplayable_line(missing, foreign, path):
-    """One line: the topics that cannot be played, why, and how to get them played.
-    missing: {type: [topics]} not installed; foreign: {topic: format} not in CDR."""
-    parts = [f"{t} is not installed ({', '.join(topics)})" for t, topics in sorted(missing.items())]
-    parts += [f"{t} is in serialization format {f!r} (only CDR is played)"
-              for t, f in sorted(foreign.items())]
-    how = f"; build the missing types from the bag's own definitions with `arm-bag types {path}`" \
-        if missing else ""
-    return f"{sum(map(len, missing.values())) + len(foreign)} topic(s) cannot be played: " \
-        f"{'; '.join(parts)}{how}"
-
-
-def parse_remaps(entries):
-    remaps = {}
-    for entry in entries:
-        source, sep, target = entry.partition(":=")
-        if not sep or not source.startswith("/") or not target.startswith("/"):
-            raise ValueError(f"parameter 'remap': {entry!r} is not of the form '/from:=/to'")
-        remaps[source] = target
-    return remaps
-
-
-PARAMETERS = (
-    Parameter("bag", "", "Bag directory or .mcap file to play", read_only=True),
-    Parameter("rate", 1.0, "Playback speed factor", "", 0.001, 1000.0, read_only=True),
-    Parameter("loop", False, "Start again at the end", read_only=True),
-    Parameter("clock", False, "Publish /clock with the bag time", read_only=True),
-    Parameter("clock_rate", 100.0, "Rate of /clock", "Hz", 1.0, 1000.0, read_only=True),
-    Parameter("topics", [""], "Topics to play; [''] = all", read_only=True),
-    Parameter("remap", [""], "Topic renames '/from:=/to'", read_only=True),
-    Parameter("start_offset", 0.0, "Start this far into the bag", "s", 0.0, 1e9, read_only=True),
-    Parameter("delay", 0.0,
-              "Wait this long after start-up before playing (lets subscribers match)",
-              "s", 0.0, 3600.0, read_only=True),
-    Parameter("start_paused", False, "Start paused (use ~/resume or ~/step)", read_only=True),
-    Parameter("progress_period", 1.0, "Progress line period; 0 = none", "s", 0.0, 3600.0, read_only=True),
-    Parameter("realtime_priority", 0,
-              "SCHED_FIFO priority of the publishing thread (needs CAP_SYS_NICE); 0 = normal "
-              "scheduling",
-              "", 0, 99, read_only=True),
-    Parameter("type_prefix", "",
-              "Where `arm-bag types` built the bag's types that are not installed ('' = "
-              "$ARM_BAG_TYPES or ~/.cache/arm_suite/bag_types)",
-              read_only=True),
-    Parameter("skip_missing_types", False,
-              "Play the topics whose type is installed and skip the others (default: refuse "
-              "to start, naming them)",
-              read_only=True),
-    Parameter("timing_report", "",
-              "Write publish-time errors (JSON) to this file at the end; '' = no file",
-              read_only=True),
-)
 
 
 class BagPlayer(Node):
@@ -142,7 +92,8 @@ class BagPlayer(Node):
             self.schedule.pause()
         self.sent = 0
         self.playing = False                     # /clock runs only while the bag plays
-        self.errors_s = []
+        self.errors_s = []              # lateness of each scheduled publish, s
+        self.wake_errors_s = []         # the same, taken just before publish()
         self.stopping = threading.Event()
         for name, handler in (("pause", self.on_pause), ("resume", self.on_resume), ("step", self.on_step)):
             self.create_service(Trigger, f"~/{name}", handler)
@@ -161,25 +112,48 @@ class BagPlayer(Node):
             self.get_logger().warn(f"realtime_priority {self.realtime_priority} refused ({refused}); "
                                    "playing with normal scheduling")
         time.sleep(self.delay)
+        # What made messages late besides a busy machine (bench/bench_bags.py): a full garbage
+        # collection walks every object of rclpy and numpy (tens of ms on a loaded core): the
+        # objects of the start-up are frozen out of it; a thread waking from its sleep waits
+        # for the GIL up to the switch interval (5 ms by default) while the read-ahead thread
+        # parses a chunk: 0.2 ms here.
+        gc.freeze()
+        sys.setswitchinterval(GIL_SWITCH_INTERVAL)
         topics = list(self.publishers_by_topic)
         start_ns = self.schedule.origin_ns
-        if not self.schedule.paused:
-            self.schedule.restart(start_ns)      # the delay is not part of the schedule
-        self.playing = True
+        first = True
         while not self.stopping.is_set():
-            for topic, data, log_ns, _ in self.reader.messages(topics=topics, start_ns=start_ns):
-                how = self._wait_for(log_ns)
-                if how is None:
+            messages = ReadAhead(self.reader.messages(topics=topics, start_ns=start_ns))
+            try:
+                if not (first and self.schedule.paused):
+                    self.schedule.restart(start_ns)      # the delay and the priming are not late
+                first = False
+                self.playing = True         # /clock from now on: the schedule has started
+                if not self._publish_all(messages):
                     return
-                self.publishers_by_topic[topic].publish(data)
-                if how == "scheduled":         # a stepped message has no schedule to miss
-                    self.errors_s.append(time.monotonic() - self.schedule.due(log_ns))
-                self.sent += 1
+            finally:
+                messages.stop()
             if not self.loop:
                 break
             start_ns = self.reader.start_ns
-            self.schedule.restart(start_ns)
         self.finish()
+
+    def _publish_all(self, messages):
+        """Publish each message at its time; False when the player is stopping. Lateness of a
+        message = when its publish() returned minus when it was due (a stepped one has none)."""
+        now = time.monotonic
+        for topic, data, log_ns, _ in messages:
+            how = self._wait_for(log_ns)
+            if how is None:
+                return False
+            woke = now()
+            self.publishers_by_topic[topic].publish(data)    # the recorded bytes, not re-serialized
+            if how == "scheduled":
+                due = self.schedule.due(log_ns)
+                self.errors_s.append(now() - due)
+                self.wake_errors_s.append(woke - due)
+            self.sent += 1
+        return True
 
     def _wait_for(self, log_ns):
         """Block until the message is due ('scheduled') or stepped ('stepped'); None when the
@@ -201,8 +175,8 @@ class BagPlayer(Node):
               f"p99 {p99 * 1e3:.3f} ms", flush=True)
         if self.timing_report:
             with open(self.timing_report, "w") as f:
-                json.dump({"sent": self.sent, "p50_s": p50, "p99_s": p99,
-                           "errors_s": self.errors_s}, f)
+                json.dump({"sent": self.sent, "p50_s": p50, "p99_s": p99, "errors_s": self.errors_s,
+                           "wake_errors_s": self.wake_errors_s}, f)
         # reliable subscribers get the last messages (a burst can be seconds behind) before the
         # publishers go: wait until each has acknowledged everything, at most ACK_TIMEOUT each
         deadline = time.monotonic() + ACK_TIMEOUT

@@ -43,6 +43,7 @@ from std_srvs.srv import Trigger
 from arm_control.bag.definitions import UnknownTypeError
 from arm_control.bag.metadata import BagError
 from arm_control.bag.output_path import bag_output_path
+from arm_control.bag.type_build import use_prefix
 from arm_control.bag.writer import BagWriter, remove_empty_bag
 from arm_control.bag.writer_process import BagWriterProcess, set_realtime_priority
 from arm_control.nodes.bag_recorder_parameters import PARAMETERS
@@ -103,6 +104,7 @@ class BagRecorder(Node):
         except re.error as e:
             raise ValueError(f"parameter 'exclude' is not a regular expression: {e}") from None
         output = bag_output_path(output, p.output_root)     # ValueError naming the field
+        use_prefix(p.type_prefix)       # before the writer process starts: it inherits it
         options = dict(compression=compression, max_bag_size=max_size, max_bag_duration=max_duration)
         if in_child:
             self.writer = BagWriterProcess(output, realtime_priority=priority, **options)   # BagError: exit 2

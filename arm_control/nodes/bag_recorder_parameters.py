@@ -16,6 +16,10 @@ PARAMETERS = (
               "Existing directory the bag must lie in, symlinks resolved ('' = no bound beyond "
               "output itself)",
               read_only=True),
+    Parameter("type_prefix", "",
+              "Where `arm-bag types` built message types the install lacks, also recorded ('' = "
+              "$ARM_BAG_TYPES or ~/.cache/arm_suite/bag_types)",
+              read_only=True),
     Parameter("topics", [""],
               "Topics to record; [''] = every topic, also those appearing later",
               read_only=True),

@@ -8,13 +8,15 @@ from bag_helpers import (
     plain,
     read_mcap_files_with_rosbags,
     read_with_rosbags,
+    reliable_qos,
     rosbag2_test_bags,
+    same_cdr,
     start_recorder,
     stop,
 )
 from closed_loop_rig import Rig, duration
 from diagnostic_msgs.msg import DiagnosticStatus
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import ReliabilityPolicy
 from rclpy.service_introspection import ServiceIntrospectionState
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -30,7 +32,7 @@ FEEDBACK = "/arm_controller/follow_joint_trajectory/_action/feedback"
 STATUS = "/arm_controller/follow_joint_trajectory/_action/status"
 FEEDBACK_TYPE = "control_msgs/action/FollowJointTrajectory_FeedbackMessage"
 EVENTS = "/probe/_service_event"
-RELIABLE = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
+RELIABLE = reliable_qos()
 
 
 def _introspected_trigger(ros):
@@ -130,13 +132,6 @@ def test_service_events_recorded_exported_and_played(ros, tmp_path):
     assert player.popen.wait(timeout=60) == 0, player.log()
 
 
-def same_cdr(sent, recorded):
-    """Byte-identical but for the 0-3 zero bytes Fast DDS pads a serialized payload with to a
-    multiple of 4 (rosbag2's writer stored it unpadded)."""
-    return (len(sent) == len(recorded) or (len(sent) % 4 == 0 and 0 < len(sent) - len(recorded) < 4)) \
-        and sent[:len(recorded)] == recorded and not any(sent[len(recorded):])
-
-
 def _play_and_take(ros, bag, topics, msg_type=String, params=None):
     """Play `bag` paused, resume once every topic's reliable raw subscriber has matched the
     player's publisher; {topic: [bytes]} of what arrived."""
@@ -183,23 +178,25 @@ GRAPH_TOPICS = ("/rosout", "/parameter_events")
 
 
 @pytest.mark.parametrize("bag", [b for b in rosbag2_test_bags() if b.name != "wbag"], ids=lambda p: p.name)
-def test_each_rosbag2_bag_played_byte_identical_or_refused_in_one_line(ros, bag):
+def test_each_rosbag2_bag_played_byte_identical_or_refused_in_one_line(ros, bag, tmp_path):
     expected = read_mcap_files_with_rosbags(bag)
     playable = _playable(bag)
+    no_built_types = str(tmp_path / "no_types")      # not the user's `arm-bag types` prefix
     if not playable:            # test_msgs, example_interfaces: not installed on this machine
-        player = ros.start("bag_player", {"bag": str(bag)})
+        player = ros.start("bag_player", {"bag": str(bag), "type_prefix": no_built_types})
         assert player.popen.wait(timeout=60) == 2
         ros.processes.remove(player)
-        log = player.log()
-        assert "Traceback" not in log and "cannot start" in log and "no topic of the bag can be played" in log
-        assert all(f"not playing {t}" in log for t in expected), log
+        lines = [line for line in player.log().splitlines() if "cannot start" in line]
+        assert "Traceback" not in player.log() and len(lines) == 1, player.log()
+        assert f"nothing of {bag} can be played" in lines[0] and all(t in lines[0] for t in expected), lines
         return
     names = {t: "/replay" + t if t in GRAPH_TOPICS else t for t in playable}
     remap = [f"{t}:={names[t]}" for t in playable if names[t] != t]
     got = {t: [] for t in playable}
     subs = [ros.node.create_subscription(cls, names[t], lambda data, t=t: got[t].append(data), RELIABLE,
                                          raw=True) for t, cls in playable.items()]
-    params = {"bag": str(bag), "start_paused": True, "rate": 5.0, "topics": sorted(playable)}
+    params = {"bag": str(bag), "start_paused": True, "rate": 5.0, "topics": sorted(playable),
+              "type_prefix": no_built_types}
     if remap:
         params["remap"] = "[" + ", ".join(f"'{r}'" for r in remap) + "]"
     player = ros.start("bag_player", params)

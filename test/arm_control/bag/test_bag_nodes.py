@@ -149,8 +149,21 @@ def test_record_play_record_same_messages_order_and_timing(ros, tmp_path):
     rec1 = start_recorder(ros, tmp_path / "first")
     run_traffic(ros, tmp_path, duration=2.0, joint_rate=200.0)
     assert stop(rec1) == 0
+    ros.processes.remove(rec1)      # stopped here: its exit code is checked above
+    statuses = []
+    ros.node.create_subscription(DiagnosticStatus, "/bag_recorder/status", statuses.append, LATCHED)
     rec2 = start_recorder(ros, tmp_path / "second")
-    player = ros.start("bag_player", {"bag": str(tmp_path / "first"), "delay": 3.0})
+    player = ros.start("bag_player", {"bag": str(tmp_path / "first"), "start_paused": True})
+    # played once the second recorder has matched every one of the player's writers (what a
+    # writer sends before that is lost to a volatile reader; a fixed delay was too short at load 30)
+    topics = set(read_with_rosbags(tmp_path / "first")[0])
+
+    def matched():
+        values = {v.key: v.value for v in statuses[-1].values} if statuses else {}
+        return all(int(values.get(f"{t} writers", 0)) >= 1 for t in topics)
+    ros.spin_until(matched, 60.0, f"the second recorder to match the player's writers of {sorted(topics)}")
+    ros.call(ros.node.create_client(Trigger, "/bag_player/resume"), Trigger.Request())
+    ros.processes.remove(player)      # it ends with the bag: its exit code is checked here
     assert player.popen.wait(timeout=60) == 0, player.log()
     time.sleep(0.5)
     assert stop(rec2) == 0
