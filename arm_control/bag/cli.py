@@ -52,11 +52,13 @@ def _types(args):
     prefix = os.path.abspath(args.prefix or default_prefix())
     with BagReader(args.bag) as reader:
         channels = list(reader.channels.values())
+    use_prefix(prefix)              # what was built there before counts as installed
     if all(type_installed(c.type) for c in channels):
-        print(f"{args.bag}: every message type is installed; nothing to build")
+        print(f"{args.bag}: every message type is installed (or built before into {prefix}); "
+              "nothing to build")
         return
     built, refused = build_types(channels, prefix)
-    use_prefix(prefix)
+    use_prefix(prefix)              # the new packages' definitions, for their type hashes
     recorded = {c.type: c.type_description_hash for c in channels}
     for package, names in sorted(built.items()):
         for name in names:

@@ -14,6 +14,7 @@ import importlib
 import importlib.util
 import os
 import pathlib
+import re
 import subprocess
 import sys
 
@@ -67,12 +68,24 @@ def package_installed(package, prefix):
     return False
 
 
+def generated_module(name):
+    """rosidl's module of a type: BasicTypes -> _basic_types (its camel-case rule)."""
+    name = re.sub(r"(.)([A-Z][a-z]+)", r"\1_\2", name)
+    return "_" + re.sub(r"([a-z0-9])([A-Z])", r"\1_\2", name).lower()
+
+
 def type_installed(type_name):
-    """Whether a Python class of the type can be found (without importing rclpy)."""
+    """Whether the type's generated Python module is on the path (found, not imported: no rclpy).
+    A service event lives in its service's module."""
     from arm_control.bag.definitions import UnknownTypeError, interface_kind, split_type_name
     try:
-        package, _ = split_type_name(type_name)
-        return importlib.util.find_spec(f"{package}.{interface_kind(type_name)}") is not None
+        package, name = split_type_name(type_name)
+        kind = interface_kind(type_name)
+        if kind == "srv":
+            name = name.rsplit("_", 1)[0]
+        elif kind == "action":
+            name = name.split("_", 1)[0]
+        return importlib.util.find_spec(f"{package}.{kind}.{generated_module(name)}") is not None
     except (UnknownTypeError, ImportError, ValueError):
         return False
 

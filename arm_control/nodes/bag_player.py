@@ -123,7 +123,10 @@ class BagPlayer(Node):
         start_ns = self.schedule.origin_ns
         first = True
         while not self.stopping.is_set():
-            messages = ReadAhead(self.reader.messages(topics=topics, start_ns=start_ns))
+            # from the start: every message, also one logged before the summary's start time
+            # (rosbag2's convert_a has one; a start_time filter dropped it)
+            skip_to = start_ns if start_ns > self.reader.start_ns else None
+            messages = ReadAhead(self.reader.messages(topics=topics, start_ns=skip_to))
             try:
                 if not (first and self.schedule.paused):
                     self.schedule.restart(start_ns)      # the delay and the priming are not late

@@ -2,7 +2,9 @@
 example_interfaces, rosbag2_interfaces): the player names them in one line and exits 2, plays
 the rest when asked (skip_missing_types), and `arm-bag types` rebuilds them from the
 definitions the bag carries, after which the player replays them byte-identical."""
+import json
 import os
+import pathlib
 import subprocess
 import sys
 
@@ -12,6 +14,7 @@ from std_srvs.srv import Trigger
 from arm_control.bag import BagReader
 from arm_control.bag.interface_packages import build_order, packages_for
 
+LISTENER = str(pathlib.Path(__file__).resolve().parents[2] / "bag_listener.py")
 ARM_BAG = os.path.join(os.path.dirname(sys.executable), "arm-bag")
 RELIABLE = reliable_qos()
 DATA = {b.name: b for b in rosbag2_test_bags()}
@@ -80,21 +83,22 @@ def test_arm_bag_types_builds_them_and_the_player_replays_them_byte_identical(ro
             "recorded one") in built.stdout
     again = subprocess.run([ARM_BAG, "types", str(bag), "--prefix", str(prefix)], capture_output=True,
                            text=True, timeout=600, env=dict(os.environ, ARM_BAG_TYPES=str(prefix)))
-    assert again.returncode == 0 and "building" in again.stdout      # rebuilt (merged), not broken
+    assert again.returncode == 0 and "nothing to build" in again.stdout, again.stdout + again.stderr
 
-    from arm_control.bag.type_build import use_prefix
-    from arm_control.ros.bag_qos import message_class
-    assert use_prefix(str(prefix))          # this process subscribes with the rebuilt class
+    # the subscriber in a process of its own: this one must not load the rebuilt types
     topic = "/add_two_ints/_service_event"
-    got = []
-    sub = ros.node.create_subscription(message_class("example_interfaces/srv/AddTwoInts_Event"), topic,
-                                       got.append, RELIABLE, raw=True)
+    want = [raw for _, raw, _ in sorted(read_mcap_files_with_rosbags(bag)[topic], key=lambda m: m[0])]
+    out = tmp_path / "got.json"
+    listener = ros.start("python", args=[LISTENER, "--prefix", str(prefix), "--type",
+                                         "example_interfaces/srv/AddTwoInts_Event", "--topic", topic,
+                                         "--count", str(len(want)), "--out", str(out)])
     player = ros.start("bag_player", {"bag": str(bag), "type_prefix": str(prefix), "topics": [topic],
                                       "start_paused": True})
-    ros.spin_until(lambda: sub.get_publisher_count() > 0, 60.0, "the player's publisher")
+    ros.spin_until(out.exists, 120.0, "the listener to match the player's publisher")
     ros.call(ros.node.create_client(Trigger, "/bag_player/resume"), Trigger.Request())
     ros.processes.remove(player)
-    want = [raw for _, raw, _ in sorted(read_mcap_files_with_rosbags(bag)[topic], key=lambda m: m[0])]
-    ros.spin_until(lambda: len(got) >= len(want), 60.0, f"the {len(want)} messages of {topic}")
+    ros.processes.remove(listener)
+    assert listener.popen.wait(timeout=180) == 0, listener.log()
     assert player.popen.wait(timeout=60) == 0, player.log()
+    got = [bytes.fromhex(h) for h in json.loads(out.read_text())["messages"]]
     assert len(want) > 0 and len(got) == len(want) and all(map(same_cdr, got, want))
