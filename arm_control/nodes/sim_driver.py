@@ -62,6 +62,7 @@ class SimDriver(Node):
         self.add_on_set_parameters_callback(self.on_set_parameters)
         self.dt = 1.0 / p.physics_rate
         self.skipped_steps = 0
+        self.rejected_commands, self.last_rejection = 0, ""   # on ~/status: the log is throttled
         self.overspeed = OVERSPEED * self.model.velocity_limits
         self.joint_names = list(self.model.joint_names)
         # What a controller needs to agree with this driver, announced (latched) on ~/status.
@@ -142,7 +143,9 @@ class SimDriver(Node):
         self.status.values = [KeyValue(key="skipped_steps", value=str(self.skipped_steps)),
                               KeyValue(key="simulated_time", value=f"{self.sim.time:.6f}"),
                               KeyValue(key="braked", value=str(bool(self.sim.braked)).lower()),
-                              KeyValue(key="brake", value=self.brake)] + self.announced
+                              KeyValue(key="brake", value=self.brake),
+                              KeyValue(key="rejected_commands", value=str(self.rejected_commands)),
+                              KeyValue(key="last_rejection", value=self.last_rejection)] + self.announced
         self.status_pub.publish(self.status)
 
     def report_initial_hold(self, why):
@@ -195,6 +198,7 @@ class SimDriver(Node):
                 raise JointStateError(f"no {field} values")
             accepted = self.sim.command(values, mask)       # NaN only where mask is False: not taken
         except (JointStateError, CommandError) as e:
+            self.rejected_commands, self.last_rejection = self.rejected_commands + 1, str(e)
             self.get_logger().warn(f"rejected /joint_commands: {e}", throttle_duration_sec=1.0)
             return
         if not accepted:
