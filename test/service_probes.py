@@ -74,6 +74,7 @@ class Tally:
     def __init__(self, section, title):
         self.section, self.title = section, title
         self.rows = collections.OrderedDict()
+        self.notes = {}          # key -> a sentence printed under the table (what else was checked)
 
     def record(self, interface, input_class, expected, observed, seconds):
         row = self.rows.setdefault((interface, input_class), {"expected": expected, "observed":
@@ -102,6 +103,7 @@ class Tally:
             observed = "; ".join(f"{text} ({n})" for text, n in row["observed"].most_common())
             lines.append(f"| {interface} | {input_class} | {row['expected']} | {observed} | {row['count']} | "
                          f"{_ms(row['slowest'])} |")
+        lines += [""] + [self.notes[key] for key in sorted(self.notes)] if self.notes else []
         return "\n".join(lines) + "\n"
 
     def write(self, page=None):
