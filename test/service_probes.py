@@ -122,3 +122,10 @@ def write_section(name, body, page=None):
     pattern = re.compile(rf"<!-- begin {re.escape(name)} -->\n.*?<!-- end {re.escape(name)} -->\n", re.S)
     text = pattern.sub(lambda _: block, text) if pattern.search(text) else text.rstrip("\n") + "\n\n" + block
     page.write_text(text)
+
+
+def write_fault(name, title, rows, note="", page=None):
+    """A fault test's section: rows of (what, expected, measured) and an optional note."""
+    lines = [f"## {title}", "", "| what | expected | measured |", "|---|---|---|"]
+    lines += [f"| {what} | {expected} | {measured} |" for what, expected, measured in rows]
+    write_section(name, "\n".join(lines + ([""] + [note] if note else [])) + "\n", page)

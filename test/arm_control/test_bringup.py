@@ -1,10 +1,22 @@
 """arm_bringup starts nodes as separate processes, forwards signals, and reports a dead node."""
 import os
+import re
 import signal
+import subprocess
+import sys
+import time
 
+import pytest
 from sensor_msgs.msg import JointState
+from service_probes import write_fault
 
 from arm_control.bringup import installed_nodes
+
+# The ROS name each executable runs (its log lines carry it), and how each ends its start-up.
+ROS_NAMES = {"fk_publisher": "forward_kinematics", "ik_server": "inverse_kinematics",
+             "dynamics_server": "dynamics", "trajectory_server": "trajectory_planner"}
+ARM_BAG = os.path.join(os.path.dirname(sys.executable), "arm-bag")
+DIED = {}          # victim -> (expected, measured) rows of docs/robustness.md
 
 
 def child_pids(pid):
@@ -111,3 +123,84 @@ def test_bringup_rejects_an_unknown_node(ros, robot_path):
     proc = ros.start("arm_bringup", args=["--nodes", "no_such_node"])
     assert proc.popen.wait(timeout=20) == 2
     assert "no_such_node" in proc.log()
+
+
+def started(log):
+    """{node: pid} of the nodes arm_bringup has started, from its log."""
+    return {name: int(pid) for name, pid in re.findall(r"\[arm_bringup\] started (\S+) \(pid (\d+)\)", log)}
+
+
+def up(log, node):
+    """The node has ended its start-up (its own last start-up line is in the log)."""
+    if node == "bag_recorder":
+        return "] [bag_recorder]: recording /joint_states" in log
+    return f"] [{ROS_NAMES.get(node, node)}]: puma560: " in log
+
+
+def descendants(pid):
+    found, frontier = [], [pid]
+    while frontier:
+        children = child_pids(frontier.pop())
+        found += children
+        frontier += children
+    return found
+
+
+@pytest.mark.parametrize("victim", sorted(set(installed_nodes()) | {"bag_recorder"}))
+def test_any_node_of_the_suite_dying_stops_the_bringup_naming_it(ros, robot_path, tmp_path, victim):
+    """Each node SIGKILLed once it runs, beside sim_driver (or fk_publisher, for the driver): bringup
+    names it, stops the other cleanly and exits non-zero. The recorder is killed with its writer
+    process, as by a power cut: `arm-bag recover` then keeps what was written (issue 22: >= 99 % of
+    the states published up to the kill)."""
+    nodes = ["sim_driver", "fk_publisher"] if victim == "sim_driver" else ["sim_driver", victim]
+    record = victim == "bag_recorder"
+    args = ["--robot", robot_path("puma560"), "--nodes", "sim_driver" if record else ",".join(nodes)]
+    args += ["--record", str(tmp_path / "bag"), "--", "-p", "publish_rate:=200.0"] if record else []
+    proc = ros.start("arm_bringup", args=args)
+    ros.spin_until(lambda: all(up(proc.log(), n) for n in nodes), 90.0, f"{', '.join(nodes)} to start")
+    stamps = []
+    if record:
+        ros.node.create_subscription(JointState, "/joint_states", lambda m: stamps.append(
+            m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec), 1000)
+        ros.spin_until(lambda: len(stamps) >= 2000, 120.0, "2,000 states (10 s at 200 Hz)")
+    pid = started(proc.log())[victim]
+    for child in descendants(pid):          # the recorder's writer process: a power cut
+        os.kill(child, signal.SIGKILL)
+    os.kill(pid, signal.SIGKILL)
+    killed, killed_ns = time.monotonic(), time.time_ns()
+    code = proc.popen.wait(timeout=60)
+    exited = time.monotonic() - killed
+    ros.processes.remove(proc)
+    log = proc.log()
+    assert code != 0, log
+    assert f"[arm_bringup] {victim} exited with code -9 (killed by SIGKILL); stopping the others" in log, log
+    others = [n for n in nodes if n != victim]
+    assert "[arm_bringup] all nodes stopped" in log and not any(      # the others: exit 0 on SIGINT
+        f"[arm_bringup] {n} stopped with code" in log for n in others), log
+    assert not descendants(proc.popen.pid)
+    measured = f"exit {code} {exited:.2f} s after the kill, the other node stopped cleanly"
+    if record:
+        # What was published before the kill and not yet taken here (this process's view lags).
+        count, since = len(stamps), time.monotonic()
+        while time.monotonic() - since < 1.0:
+            ros.executor.spin_once(timeout_sec=0.05)
+            if len(stamps) != count:
+                count, since = len(stamps), time.monotonic()
+        result = subprocess.run([ARM_BAG, "recover", str(tmp_path / "bag")], capture_output=True, text=True)
+        assert result.returncode == 0, result.stdout + result.stderr
+        from bag_helpers import read_with_rosbags
+        messages, _ = read_with_rosbags(tmp_path / "bag")
+        kept = {m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec
+                for _, m, _ in messages["/joint_states"]}
+        published = [s for s in stamps if s <= killed_ns]
+        share = sum(s in kept for s in published) / len(published)
+        print(f"\nrecorder killed: recover kept {share * 100:.2f} % of {len(published)} states published "
+              f"up to the kill; {result.stdout.strip()}")
+        assert share >= 0.99
+        measured += (f"; `arm-bag recover` kept {sum(s in kept for s in published)} of the {len(published)} "
+                     f"/joint_states published up to the kill ({share * 100:.2f} %)")
+    DIED[victim] = ("names it, exits non-zero" + (", recover keeps >= 99 %" if record else ""), measured)
+    write_fault("fault-bringup-node-dies", "A node of arm_bringup SIGKILLed, test_bringup.py",
+                [(f"{name} killed", *DIED[name]) for name in sorted(DIED)],
+                note="Each beside sim_driver (fk_publisher for the driver), PUMA 560; the recorder with "
+                     "its writer process (a power cut), after 2,000 states at 200 Hz.")

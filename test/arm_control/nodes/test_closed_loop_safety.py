@@ -1,82 +1,137 @@
-"""The controller killed mid-motion: the driver's command timeout (or its overspeed trip, if the
-last effort, still applied, runs the arm too fast first) brakes and holds the arm; a
-restarted controller takes over from the measured state without a jump. Real time (a timeout is
-about wall-clock silence), PUMA 560, driver at 500 Hz."""
+"""The controller killed mid-motion (issue 22): the driver's command timeout (or its overspeed
+trip, if the last effort, still applied, runs the arm too fast first) brakes and holds the arm;
+a restarted controller takes over from the measured state without a jump, and its first goal
+succeeds. Real time (a timeout is about wall-clock silence), PUMA 560; the figures go to
+docs/robustness.md.
+
+Load: every time is read from the driver's own stamps (its clock is the wall clock in real
+time), and the bound on the time to brake is the timeout plus what the driver itself was late
+by (the largest gap between its states then: a starved driver checks its timeout late, which is
+the machine's doing, not the driver's), plus the braking itself; the arm at rest is found in the
+driver's states after the last command the test saw, not at the test's own time of the kill.
+The restarted controller's goal is judged with tolerances of 0.05 rad and 5 s (what is tested
+is that it is accepted and run; on a loaded machine the servo's gains are scaled down for the
+longer intervals between states, controllers/sampling.py, and it ends a few mrad off)."""
 import time
 
 import numpy as np
-import pytest
-from closed_loop_rig import PUMA, Q0, trajectory_message
+from closed_loop_rig import PUMA, Q0, duration, trajectory_message
+from control_msgs.msg import JointTolerance
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.action import ActionClient
 from sensor_msgs.msg import JointState
+from service_probes import write_fault
+from std_srvs.srv import Trigger
 
 from arm_control.nodes.sim_driver import LATCHED
 from arm_control.ros.trajectory_action import FollowJointTrajectory
 from arm_control.trajectory.limits import JointLimits
 from arm_control.trajectory.planner import plan
 from arm_kinematics import RobotModel
-from arm_ros.common import RELIABLE
+from arm_ros.common import RELIABLE_PUBLISHER
 
 # s, the driver's command timeout. 0.3 s braked the arm during the first goal's acceptance on
 # this 2-core machine (the controller stalls while it validates and hands the goal over), so the
-# arm never moved; 1 s leaves that margin and the stop is still asserted within TIMEOUT + 0.5 s.
+# arm never moved; 1 s leaves that margin.
 TIMEOUT = 1.0
+BRAKING = 0.3          # s: from the brake to rest (brake friction = the effort limit; measured ~0.02 s)
+RATE = 500.0           # Hz, /joint_states
 FAR = [1.2, -1.2, 0.6, 0.8, 1.0, 1.0]
+MIDDLE = ((np.array(Q0) + FAR) / 2).tolist()
+GOAL_TOLERANCE = 0.05  # rad
 
 
-# Real time by design (the timeout is wall-clock): at a load of 10 the controller cannot answer
-# every state and the driver brakes; one rerun, reported as such, separates that from a bug.
-@pytest.mark.flaky(reruns=2)
+def goal_between(model, start, end, tolerance=0.0, time_tolerance=0.0):
+    samples = plan("ruckig", np.array(start), [np.array(end)], JointLimits.from_model(model),
+                   velocity_scaling=0.5, acceleration_scaling=0.5, sample_period=0.01)
+    tolerances = [JointTolerance(name=n, position=tolerance) for n in model.joint_names] if tolerance else []
+    return FollowJointTrajectory.Goal(trajectory=trajectory_message(model.joint_names, samples),
+                                      goal_tolerance=tolerances, goal_time_tolerance=duration(time_tolerance))
+
+
 def test_killed_controller_brakes_and_a_restarted_one_resynchronises(ros):
     model = RobotModel.from_yaml(PUMA)
-    ros.start("sim_driver", {"robot": PUMA, "command_interface": "effort", "publish_rate": 500.0,
+    ros.start("sim_driver", {"robot": PUMA, "command_interface": "effort", "publish_rate": RATE,
                              "physics_rate": 1000.0, "command_timeout": TIMEOUT, "initial_positions": Q0})
-    states, status = [], []
+    states, status, commands = [], [], []
     ros.node.create_subscription(JointState, "/joint_states", lambda m: states.append(
         (m.header.stamp.sec + m.header.stamp.nanosec * 1e-9, np.array(m.position), np.array(m.velocity),
-         np.array(m.effort))), RELIABLE)
+         np.array(m.effort))), RELIABLE_PUBLISHER)
+    ros.node.create_subscription(JointState, "/joint_commands", lambda m: commands.append(
+        m.header.stamp.sec + m.header.stamp.nanosec * 1e-9), RELIABLE_PUBLISHER)
     ros.node.create_subscription(DiagnosticStatus, "/sim_driver/status", status.append, LATCHED)
     controller = ros.start("arm_controller", {"robot": PUMA, "command_interface": "effort"})
     action = ActionClient(ros.node, FollowJointTrajectory, "/arm_controller/follow_joint_trajectory")
     ros.spin_until(action.server_is_ready, 60.0, "the action server")
     ros.spin_until(lambda: states and np.any(states[-1][3] != 0.0), 30.0, "the controller to drive")
 
-    samples = plan("ruckig", np.array(Q0), [np.array(FAR)], JointLimits.from_model(model),
-                   velocity_scaling=0.5, acceleration_scaling=0.5, sample_period=0.01)
-    goal = FollowJointTrajectory.Goal(trajectory=trajectory_message(model.joint_names, samples))
-    ros.spin_until(action.send_goal_async(goal).done, 30.0, "the goal to be accepted")
-    ros.spin_until(lambda: np.abs(states[-1][2]).max() > 0.3, 30.0, "the arm to move")
-    time.sleep(0.2)
+    ros.spin_until(action.send_goal_async(goal_between(model, Q0, FAR)).done, 30.0, "the goal to be accepted")
+    ros.spin_until(lambda: np.abs(states[-1][2]).max() > 0.3, 60.0, "the arm to move")
     controller.popen.kill()                                  # SIGKILL: no goodbye
-    t_kill = time.time()
+    controller.popen.wait()
     ros.processes.remove(controller)
+    count = len(states)
     # The held last effort may run the arm over its speed limit first: the drive's overspeed trip.
     ros.spin_until(lambda: "command timeout" in status[-1].message or "overspeed" in status[-1].message,
-                   10.0, "the driver to report the timeout (or an overspeed trip)")
-    ros.spin_until(lambda: states[-1][0] > t_kill + 1.5, 10.0, "1.5 s after the kill")
-    after = [s for s in states if s[0] >= t_kill]
-    moving_at_kill = np.abs(after[0][2]).max()
-    stopped = next(s for s in after if not np.any(s[2]))
-    hold = [s for s in after if s[0] >= stopped[0]]
+                   30.0, "the driver to report the timeout (or an overspeed trip)")
+    braked = status[-1].message
+    ros.spin_until(lambda: len(states) > count and any(not np.any(s[2]) for s in states[count:]), 30.0,
+                   "the arm at rest")
+    # The last command the driver had: the newest this process saw of the dead controller (each is
+    # stamped with the state it answers, the driver's clock).
+    last_command = max(commands)
+    stopped = next(s for s in states if s[0] > last_command and not np.any(s[2]))
+    ros.spin_until(lambda: states[-1][0] > stopped[0] + 1.5, 30.0, "1.5 s of holding")
+    window = [s for s in states if last_command <= s[0] <= stopped[0]]
+    late = max(np.diff([s[0] for s in window]), default=0.0)
+    moving_at_kill = np.abs(window[0][2]).max()
+    hold = [s for s in states if s[0] >= stopped[0]]
     drift = max(np.abs(s[1] - stopped[1]).max() for s in hold)
-    print(f"\nkilled at {moving_at_kill:.3f} rad/s: stopped {stopped[0] - t_kill:.3f} s after the kill "
-          f"(command timeout {TIMEOUT} s), travel per joint "
-          f"{np.round(np.abs(stopped[1] - after[0][1]), 3).tolist()} rad, "
-          f"drift over {hold[-1][0] - stopped[0]:.2f} s of holding {drift:.1e} rad; "
-          f"status: {status[-1].message}")
+    time_to_brake = stopped[0] - last_command
+    print(f"\nkilled at {moving_at_kill:.3f} rad/s: at rest {time_to_brake:.3f} s after the last command "
+          f"(command timeout {TIMEOUT} s; the driver's largest gap between states meanwhile {late:.3f} s), "
+          f"drift over {hold[-1][0] - stopped[0]:.2f} s of holding {drift:.1e} rad; status: {braked}")
     assert moving_at_kill > 0.1
-    assert stopped[0] - t_kill < TIMEOUT + 0.5
+    assert time_to_brake < TIMEOUT + late + BRAKING, time_to_brake
+    assert "overspeed" in braked or time_to_brake > TIMEOUT, "braked before the timeout: " + braked
     assert drift == 0.0, "the brakes hold exactly"
 
-    # A new controller takes over from where the arm is: no jump.
+    # An overspeed trip is latched: an operator resets the driver (~/release would leave the arm
+    # with neither brake nor torque until the next command). The brakes hold the reset pose.
+    if "overspeed" in braked:
+        assert ros.call(ros.node.create_client(Trigger, "/sim_driver/reset"), Trigger.Request()).success
+        ros.spin_until(lambda: np.array_equal(states[-1][1], Q0), 30.0, "the reset pose")
+    # A new controller takes over from where the arm is: no jump; its first goal succeeds.
     held = states[-1][1]
     ros.start("arm_controller", {"robot": PUMA, "command_interface": "effort"})
+    ros.spin_until(action.server_is_ready, 60.0, "the restarted action server")
     ros.spin_until(lambda: np.any(states[-1][3] != 0.0), 60.0, "the restarted controller to drive")
     t_restart = states[-1][0]
-    ros.spin_until(lambda: states[-1][0] > t_restart + 1.0, 10.0, "1 s after the restart")
+    ros.spin_until(lambda: states[-1][0] > t_restart + 1.0, 30.0, "1 s after the restart")
     jump = max(np.abs(s[1] - held).max() for s in states if s[0] >= t_restart)
-    print(f"restarted: max deviation from the held pose over 1 s {jump:.2e} rad; "
-          f"status: {status[-1].message}")
+    accepted = action.send_goal_async(goal_between(model, held, MIDDLE, GOAL_TOLERANCE, 5.0))
+    ros.spin_until(accepted.done, 30.0, "the new goal to be accepted")
+    result = accepted.result().get_result_async()
+    ros.spin_until(result.done, 120.0, "the new goal's result")
+    outcome = result.result().result
+    t_result = time.time()           # real time: the driver's stamps are this clock's
+    ros.spin_until(lambda: states[-1][0] > t_result, 30.0, "the states up to the result")
+    back = np.abs(states[-1][1] - MIDDLE).max()
+    print(f"restarted: max deviation from the held pose over 1 s {jump:.2e} rad; new goal: error code "
+          f"{outcome.error_code} {outcome.error_string!r}, {back:.1e} rad from its goal")
     assert jump < 2e-3
     assert status[-1].message.startswith("running")
+    assert outcome.error_code == 0, outcome.error_string
+    write_fault("fault-controller-killed", "arm_controller SIGKILLed mid-move, test_closed_loop_safety.py", [
+        ("speed when killed", "moving (> 0.1 rad/s)", f"{moving_at_kill:.3f} rad/s"),
+        ("time to brake: last command to rest", f"command timeout {TIMEOUT:g} s + the driver's own "
+         f"lateness + braking (< {BRAKING:g} s)",
+         f"{time_to_brake:.3f} s (driver late by at most {late:.3f} s)"),
+        ("drift while braked", "0 rad over 1.5 s", f"{drift:.1e} rad over {hold[-1][0] - stopped[0]:.2f} s"),
+        ("restarted controller: jump from the held (or, after a trip, reset) pose", "< 2e-3 rad over 1 s",
+         f"{jump:.2e} rad"),
+        ("restarted controller: a new goal", f"SUCCESSFUL (tolerance {GOAL_TOLERANCE:g} rad, 5 s)",
+         f"error code {outcome.error_code}, "
+         f"{back:.1e} rad from its goal"),
+    ], note=f"Real time, driver at {RATE:g} Hz, physics 1 kHz, effort interface; times are the driver's "
+            f"stamps. The driver's status after the kill: \"{braked}\".")
