@@ -6,9 +6,10 @@
 - Cartesian control (F56) reaches a target along a straight line.
 Gains change at run time through parameters; a bad value is refused with its reason."""
 import numpy as np
-import pytest
 from closed_loop_rig import Q0, Rig, frictionless_puma, set_mode, set_parameters
 from geometry_msgs.msg import PoseStamped
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
 
 from arm_dynamics import mass_matrix
 from arm_dynamics.actuator import armature_inertias
@@ -18,20 +19,39 @@ from arm_ros.conversions import pose_from_transform
 CT_KP = 2700.0                  # 1/s², the default computed-torque K_p
 
 
-def settle(rig, seconds):
-    rig.wait_until(rig.now + seconds, f"{seconds} s of simulated time")
+class LoopClock:
+    """Where the lockstep loop is now: the stamp of the newest /joint_states delivered to this
+    process, from a reader that keeps one sample. The rig's reader keeps them all and works
+    through them in order, so under load its latest state lags the loop by up to a second of
+    simulated time; a change made by a service call (a parameter, a mode) takes effect at the
+    loop's time, which is this one (to within the transport's latency: a few cycles)."""
+
+    def __init__(self, ros):
+        self.ros, self.latest = ros, None
+        ros.node.create_subscription(JointState, "/joint_states", self.on_state,
+                                     QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE))
+
+    def on_state(self, msg):
+        self.latest = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+    def now(self):
+        """The stamp of a state taken after this call."""
+        self.latest = None
+        self.ros.spin_until(lambda: self.latest is not None, 60.0, "a /joint_states taken now")
+        return self.latest
+
+
+def settle(rig, clock, seconds):
+    """The pose `seconds` of simulated time after the loop's present (after the last change)."""
+    rig.wait_until(clock.now() + seconds, f"{seconds} s of simulated time")
     return rig.states[-1][1]
 
 
-# settle() waits on the test's own view of /joint_states, which can lag the lockstep loop by up
-# to a second under load (seen at load 7: 1 run in 3 failed), so a "settled" pose may be taken
-# before a parameter change took effect. The e-stop test now finds its events in the states
-# (Rig.wait_for_state); these steps have no such marker in the states, so one reported rerun.
-@pytest.mark.flaky(reruns=1)
 def test_integral_compliance_and_cartesian_line(ros, tmp_path):
     path = frictionless_puma(tmp_path)
     model = RobotModel.from_yaml(path)
     rig = Rig(ros, robot=path, controller={"cartesian.kp": [2500.0], "cartesian.kv": [100.0]})
+    clock = LoopClock(ros)
     q_hold = np.array(Q0)
 
     # Gains are parameters: a bad one is refused with the reason, a good one takes effect.
@@ -43,12 +63,12 @@ def test_integral_compliance_and_cartesian_line(ros, tmp_path):
     # F47: a constant disturbance torque on joints 2 and 3.
     d = np.array([0.0, 12.0, -6.0, 0.0, 0.0, 0.0])
     assert set_parameters(rig, "sim_driver", {"disturbance_torque": d.tolist()})[0][0]
-    q = settle(rig, 1.0)
+    q = settle(rig, clock, 1.0)
     M = mass_matrix(model, q_hold) + np.diag(armature_inertias(model))
     predicted = np.linalg.solve(M, d) / CT_KP
     without = q - q_hold
     assert set_parameters(rig, "arm_controller", {"computed_torque.ki": [27000.0]}) == [(True, "")]
-    q = settle(rig, 1.5)
+    q = settle(rig, clock, 1.5)
     with_integral = q - q_hold
     print(f"disturbance {d.tolist()} N·m: steady error without K_i {np.round(without, 6).tolist()} rad "
           f"(M⁻¹d/K_p predicts {np.round(predicted, 6).tolist()}); with K_i = 27,000 1/s³ "
@@ -62,11 +82,11 @@ def test_integral_compliance_and_cartesian_line(ros, tmp_path):
         == [(True, "")]
     response = set_mode(rig, "compliance")
     assert response.success and response.previous_mode == "computed_torque", response.message
-    q_start = settle(rig, 1.0)           # the reference is the settled pose, not one still moving
+    q_start = settle(rig, clock, 1.0)           # the reference is the settled pose, not one still moving
     p_start = model.fk(q_start)[:3, 3]
     F = np.array([0.0, 0.0, -20.0])
     assert set_parameters(rig, "sim_driver", {"disturbance_wrench": F.tolist() + [0.0] * 3})[0][0]
-    q = settle(rig, 2.5)
+    q = settle(rig, clock, 2.5)
     displacement = model.fk(q)[:3, 3] - p_start
     expected = F / 2000.0
     print(f"compliance: 20 N down → displacement {np.round(displacement * 1e3, 4).tolist()} mm, "
@@ -78,7 +98,7 @@ def test_integral_compliance_and_cartesian_line(ros, tmp_path):
 
     # F56: a straight line to a target 10 cm along x and 5 cm down.
     assert set_mode(rig, "cartesian").success
-    q_start = settle(rig, 1.0)
+    q_start = settle(rig, clock, 1.0)
     T_0 = model.fk(q_start)
     T_1 = T_0.copy()
     T_1[:3, 3] += [0.1, 0.0, -0.05]
@@ -86,7 +106,12 @@ def test_integral_compliance_and_cartesian_line(ros, tmp_path):
     ros.wait_for_subscriber(publisher)
     t_sent = rig.now
     publisher.publish(PoseStamped(pose=pose_from_transform(T_1)))
-    q_end = settle(rig, 2.0)
+    # The line is timed from its start, found in the states (the target reaches the loop when it
+    # does): the tool 0.1 mm off where it was.
+    moved = rig.wait_for_state(lambda t, q, qd, e: t > t_sent and np.linalg.norm(
+        model.fk(q)[:3, 3] - T_0[:3, 3]) > 1e-4, after=len(rig.states) - 1, what="the line to start")
+    rig.wait_until(rig.states[moved][0] + 2.0, "2 s of the line")
+    q_end = rig.states[-1][1]
     p0, p1 = T_0[:3, 3], T_1[:3, 3]
     u = (p1 - p0) / np.linalg.norm(p1 - p0)
     points = np.array([model.fk(q)[:3, 3] for _, q, _, _ in rig.between(t_sent, rig.now)])
