@@ -246,7 +246,7 @@ def soak(args):
         problem, driver, wall, stream = f"stopped early: {e!r}", {}, 0.0, locals().get("stream")
     finally:
         if client is not None:
-            client.spin_for(1.5)     # lockstep: the loop stops with the controller; the recorder catches up
+            client.pause(1.5)     # lockstep: the loop stops with the controller; the recorder catches up
             client.close()
         codes = suite.stop()
     print(f"# after: {load_line()}")

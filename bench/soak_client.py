@@ -17,13 +17,11 @@ from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectoryPoint
 
+from arm_control.demo.client import DemoClient, DemoError
 from arm_ros.common import LATCHED
 
+SoakError = DemoError       # what spin_until and call raise (a node died, a call timed out)
 STATUSES = ("/sim_driver/status", "/arm_controller/status", "/bag_recorder/status")
-
-
-class SoakError(RuntimeError):
-    """The suite stopped answering (a node died, a call timed out)."""
 
 
 class SoakClient:
@@ -52,37 +50,12 @@ class SoakClient:
         msg = self.status.get(topic)
         return {kv.key: kv.value for kv in msg.values} if msg else {}
 
-    def spin_until(self, predicate, timeout, what):
-        deadline = time.monotonic() + timeout
-        while not predicate():
-            problem = self.alive()
-            if problem:
-                raise SoakError(f"{problem} while waiting for {what}")
-            if time.monotonic() > deadline:
-                raise SoakError(f"timed out after {timeout:g} s waiting for {what}")
-            self.executor.spin_once(timeout_sec=0.05)
-
-    def spin_for(self, seconds):
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.05)
-
-    def call(self, kind, name, request, timeout=60.0, resend_after=5.0):
-        """A service call; resent after `resend_after` s of silence (a response lost right after
-        discovery: ros2/rmw_fastrtps#467; these services are pure computations)."""
-        client = self.clients.get(name) or self.clients.setdefault(name, self.node.create_client(kind, name))
-        deadline = time.monotonic() + timeout
-        self.spin_until(client.service_is_ready, timeout, f"service {name}")
-        while True:
-            future = client.call_async(request)
-            try:
-                self.spin_until(future.done, max(0.1, min(resend_after, deadline - time.monotonic())),
-                                f"the response of {name}")
-                return future.result()
-            except SoakError:
-                client.remove_pending_request(future)
-                if time.monotonic() >= deadline or self.alive():
-                    raise
+    # The demo client's waiting and service calls (a call resent after silence: a response lost
+    # right after discovery, ros2/rmw_fastrtps#467), on this lighter node: they need only
+    # node, executor, clients and alive.
+    spin_until = DemoClient.spin_until
+    call = DemoClient.call
+    pause = DemoClient.pause
 
     def follow(self, trajectory, timeout):
         self.spin_until(self.action.server_is_ready, 60.0, "the follow_joint_trajectory action server")
