@@ -132,7 +132,7 @@ def test_a_cut_link_brakes_the_driver_and_a_healed_one_recovers_without_restarts
         ("drift while braked", "0, no effort", f"{drift:.1e} rad over {held[-1]['t'] - stopped['t']:.2f} s"),
         ("heal to the first fresh command", "recovers, same processes", f"{fresh['t'] - t1:.3f} s"),
         ("heal to the driver running", "brake released by the first command", f"{running['t'] - t1:.3f} s"),
-        ("stale commands replayed before the fresh one", "none (see below)",
+        ("stale commands replayed before the fresh one", "none wanted: a known defect (below)",
          f"{len(stale)}, the arm moved {stale_motion:.3f} rad"),
         ("the goal running at the cut", "aborted by the controller's watchdog",
          f"error {result['error_code']}: {result['error_string']}"),

@@ -34,8 +34,13 @@ def run_demo(out, *args, timeout=600):
                           env=env, capture_output=True, text=True, timeout=timeout)
 
 
-# The whole suite plus the demo's own client on two cores: under heavy load the client's view of
-# the lockstep loop lags; one rerun, reported as such, separates that from a bug.
+# The rerun stays (issue 22) while the demo itself (arm_control/demo, not this test) waits on the
+# wall clock: main.py gives bag_recorder 1.5 s to take what is queued before it is stopped,
+# client.last_controller_stamp_after_stop takes a stopped controller's last state after 0.5 s of
+# quiet, suite.wait_until_recording pauses 0.5 s, and arm_bringup gives a node 10 s from SIGINT
+# (STOP_GRACE) before it kills it. Seen at load 26 (2026-12-25 09:20 UTC): every step passed and
+# the run failed "clean shutdown" (the suite's arm_bringup exit 1); the next run passed. Those waits
+# made event-based (the recorder's ~/status counts, its writer's own end), the mark can go.
 @pytest.mark.flaky(reruns=1)
 def test_demo_runs_every_step_and_its_bag_reads_back_complete(tmp_path):
     out = tmp_path / "demo"
