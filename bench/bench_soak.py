@@ -178,7 +178,7 @@ def bag_figures(bag, period_ns, lockstep):
                "repeated": len(values) - len(distinct)}
         if lockstep and distinct:
             first, last = min(distinct), max(distinct)
-            published = (last - first) // period_ns + 1
+            published = round((last - first) / period_ns) + 1      # stamps carry the clock's float error
             row.update(published=int(published), lost=int(published - len(distinct)))
         figures["per topic"][topic] = row
     gaps = np.diff(np.array(state_log_times, dtype=np.int64)) * 1e-9

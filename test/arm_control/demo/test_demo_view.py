@@ -278,8 +278,10 @@ def check_view_against_bag(out, model):
     assert sum(len(line.points) for line in last.entities[0].lines) == len(topics["/view/frames"])
 
 
+# No rerun mark (issue 22): what the demo's wall-clock waits can break under load (the bag step,
+# the clean shutdown: test_demo.py) is not judged here (exit 0 or 1, every step but the bag's);
+# 3 of 3 runs passed at load 9-17, two of them with three busy loops beside them.
 @sdk
-@pytest.mark.flaky(reruns=1)      # the whole suite on two loaded cores, as test_demo's run
 def test_demo_with_view_records_what_its_bag_holds(tmp_path):
     """`./arm demo --view` for real: its view.mcap against its bag (rosbags): the tool frame of
     every view frame is the FK of the recorded /joint_states of its stamp and /tool_pose of that
