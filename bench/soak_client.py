@@ -40,19 +40,14 @@ class SoakClient:
                                    "/arm_controller/follow_joint_trajectory")
         self.clients = {}
 
-    def close(self):
-        self.action.destroy()
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-
     def values(self, topic):
         msg = self.status.get(topic)
         return {kv.key: kv.value for kv in msg.values} if msg else {}
 
     # The demo client's waiting and service calls (a call resent after silence: a response lost
     # right after discovery, ros2/rmw_fastrtps#467), on this lighter node: they need only
-    # node, executor, clients and alive.
+    # node, executor, clients, action, context and alive.
+    close = DemoClient.close
     spin_until = DemoClient.spin_until
     call = DemoClient.call
     pause = DemoClient.pause
