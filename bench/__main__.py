@@ -43,10 +43,14 @@ def in_bench_venv():
     return pathlib.Path(sys.prefix).resolve() == BENCH_VENV.resolve()
 
 
+# Run only when named: the soak takes 30 minutes by default.
+ON_REQUEST = ("soak",)
+
+
 def main(names):
     here = pathlib.Path(__file__).parent
     available = sorted(p.stem[len("bench_"):] for p in here.glob("bench_*.py"))
-    chosen = names or available
+    chosen = names or [n for n in available if n not in ON_REQUEST]
     unknown = [n for n in chosen if n not in available]
     if unknown:
         print(f"unknown benchmark(s) {', '.join(unknown)}; available: {', '.join(available)}")

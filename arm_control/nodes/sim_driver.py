@@ -218,6 +218,17 @@ class SimDriver(Node):
         lockstep = self.time_mode == "lockstep"
         if lockstep and stamp != (0, 0) and stamp == self.stepped_stamp:
             return      # a second answer to a state already stepped (the controller resent it)
+        if not lockstep and self.command_timeout > 0.0 and stamp != (0, 0):
+            # A command carries the stamp of the state it answers (this node's clock). One older
+            # than command_timeout is stale: e.g. held back by a cut link and delivered when it
+            # healed, it would release the timeout brake on an old effort (seen over veth).
+            age = (self.clock.nanoseconds() - (msg.sec * 1_000_000_000 + msg.nanosec)) * 1e-9
+            if age > self.command_timeout:
+                reason = (f"stale: stamped {age:.3g} s ago, older than command_timeout "
+                          f"({self.command_timeout:g} s)")
+                self.rejected_commands, self.last_rejection = self.rejected_commands + 1, reason
+                self.get_logger().warn(f"ignored /joint_commands: {reason}", throttle_duration_sec=1.0)
+                return
         field = self.sim.command_interface
         try:
             values = positions_from_joint_state(self.model, msg, field, require_all=False)

@@ -65,3 +65,43 @@ def test_brakes_at_start_up_emergency_stop_release_and_timeout(ros):
     ros.spin_until(lambda: len(states) > count + 100, 10.0, "0.5 s of holding")
     np.testing.assert_array_equal(states[-1].position, braked)
     print(f"\nstatus messages: {[s.message for s in status]}")
+
+
+def test_a_stale_command_does_not_release_the_timeout_brake(ros):
+    """Real time: a command stamped more than command_timeout before the driver's clock (held back
+    by a cut link and delivered when it heals) is refused and counted on ~/status; the timeout
+    brake holds. A command stamped with the newest state's stamp (as arm_controller does), or
+    unstamped (a user's `ros2 topic pub`), is taken and releases it."""
+    model = RobotModel.from_yaml(PUMA)
+    ros.start("sim_driver", {"robot": PUMA, "command_interface": "effort", "publish_rate": 200.0,
+                             "command_timeout": 0.3, "initial_positions": Q0})
+    states, status = [], []
+    ros.node.create_subscription(JointState, "/joint_states", states.append, RELIABLE)
+    ros.node.create_subscription(DiagnosticStatus, "/sim_driver/status", status.append, LATCHED)
+    commands = ros.node.create_publisher(JointState, "/joint_commands", RELIABLE)
+    ros.spin_until(lambda: states and status, 30.0, "a joint state and the status")
+    ros.wait_for_subscriber(commands)
+    hold = gravity_torques(model, np.array(Q0)).tolist()
+
+    def values(msg):
+        return {kv.key: kv.value for kv in msg.values}
+
+    stale = JointState(name=list(model.joint_names), effort=hold)
+    stale.header.stamp = states[-1].header.stamp
+    stale.header.stamp.sec -= 2                      # two seconds before a state the driver sent
+    commands.publish(stale)
+    ros.spin_until(lambda: values(status[-1]).get("rejected_commands") == "1", 10.0, "the refusal")
+    assert "stale" in values(status[-1])["last_rejection"]
+    assert "braked" in status[-1].message, "a stale command released the brake"
+    fresh = JointState(name=list(model.joint_names), effort=hold)
+
+    def answer_the_newest_state():
+        fresh.header.stamp = states[-1].header.stamp
+        commands.publish(fresh)
+    ros.spin_until(lambda: status[-1].message == "running" or answer_the_newest_state(), 10.0,
+                   "a fresh command to release the brake")
+    ros.spin_until(lambda: "command timeout" in status[-1].message, 10.0, "the command timeout")
+    unstamped = JointState(name=list(model.joint_names), effort=hold)
+    ros.spin_until(lambda: status[-1].message == "running" or commands.publish(unstamped), 10.0,
+                   "an unstamped command to release the brake")
+    assert values(status[-1])["rejected_commands"] == "1"
