@@ -65,6 +65,12 @@ def point(q, qd, qdd=None):
     return p
 
 
+# How long a finished goal (its trajectory and result) stays with the server (rclpy's default: 900 s,
+# every goal of the last 15 minutes in memory: the 30-minute soak saw arm_controller grow ~190 KB
+# a goal). A client asks for the result when its goal is accepted, so a minute is ample.
+RESULT_KEPT = 60     # s
+
+
 class DeferredResultActionServer(ActionServer):
     """An ActionServer whose execute callback only starts a goal; ``finish`` ends it later.
 
@@ -106,7 +112,8 @@ class TrajectoryInterface:
         self.accepted = None      # (goal message, ResolvedGoal) from the goal callback to start()
         self.server = DeferredResultActionServer(
             node, FollowJointTrajectory, "~/follow_joint_trajectory", execute_callback=self.start,
-            goal_callback=self.on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT)
+            goal_callback=self.on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT,
+            result_timeout=RESULT_KEPT)
         node.create_subscription(JointTrajectory, "~/joint_trajectory", self.on_topic, 10)
         node.create_timer(PUMP_PERIOD, self.pump)
 
