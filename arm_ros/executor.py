@@ -115,13 +115,14 @@ def default_executor_for(node, executor):
     return single
 
 
-def spin(node, executor, kind="events"):
-    """Run `executor` (holding `node`) until the node's context shuts down (Ctrl-C, SIGTERM,
-    rclpy.try_shutdown). An exception escaping a callback is logged, never fatal."""
+def spin(node, executor, kind="events", stopped=lambda: False):
+    """Run `executor` (holding `node`) until stopped() (a Ctrl-C or SIGTERM seen by the caller's
+    handler) or the node's context shuts down (rclpy.try_shutdown). An exception escaping a
+    callback is logged, never fatal."""
     context = node.context
     failures = CallbackFailures(node.get_logger())
     subscriptions = -1      # checked for MessageInfo callbacks while on the EventsExecutor
-    while context.ok():
+    while context.ok() and not stopped():
         if kind == "events" and len(node._subscriptions) != subscriptions:
             subscriptions = len(node._subscriptions)
             culprit = message_info_callback(node)

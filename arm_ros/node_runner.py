@@ -80,17 +80,21 @@ class StartupInterrupted(BaseException):
 class StopSignals:
     """Remembers the first SIGINT/SIGTERM; while `starting`, a signal aborts the start-up.
 
-    Installed before rclpy.init: rclpy's own handler (which shuts the context down and wakes the
-    executor) calls the handler it found, this one, after its own work."""
+    The node's only signal handler (rclpy.init without its own): Python runs it in the main
+    thread between two spin_once calls or between a callback's lines, and the spin loop ends on
+    it. rclpy's handler instead shut the context down from its own thread while a callback ran,
+    which then failed ("publisher's context is invalid", logged FATAL by the EventsExecutor, now
+    and then an unclean exit)."""
 
     def __init__(self):
         self.received = None
         self.starting = True
+        self.installed = True
         for signum in STOP_SIGNALS:
             try:
                 signal.signal(signum, self.on_signal)
             except ValueError:      # not the main thread (a test calling run_node): rclpy's only
-                pass
+                self.installed = False
 
     def on_signal(self, signum, frame):
         if self.received is None:
@@ -104,6 +108,13 @@ class StopSignals:
         print(f"[{node_class.__name__}] stopped by {signal.Signals(signum).name} during start-up: "
               "the node did not run", flush=True)
         return SystemExit(128 + signum)
+
+
+def own_handler_only(stop):
+    """rclpy's SignalHandlerOptions: none of rclpy's where StopSignals handles both signals (the
+    main thread), else rclpy's own (a node run from another thread, e.g. by a test)."""
+    from rclpy.signals import SignalHandlerOptions
+    return SignalHandlerOptions.NO if stop.installed else SignalHandlerOptions.ALL
 
 
 def start(node_class, parameters, stop):
@@ -144,11 +155,11 @@ def run_node(node_class, args=None, parameters=None):
     node = None
     try:
         try:
-            rclpy.init(args=args)
+            rclpy.init(args=args, signal_handler_options=own_handler_only(stop))
             node, executor, kind = start(node_class, parameters, stop)
         except StartupInterrupted:      # between StopSignals and start()
             raise stop.interrupted_startup(node_class) from None
-        spin(node, executor, kind)
+        spin(node, executor, kind, stopped=lambda: stop.received is not None)
     finally:
         stop.starting = False
         if node is not None:
