@@ -121,12 +121,15 @@ def start(node_class, parameters, stop):
     """The node and its executor; the start-up's errors become the exits of run_node."""
     try:
         node = node_class()
+        # Built (it has said it runs): a signal from now on is a stop, which the spin loop sees
+        # at once, not an interrupted start-up (the executor and the collection below take a
+        # while under load: a SIGINT right after the node's first lines exited 130).
+        stop.starting = False
         if parameters is not None:
             check_declared(node, parameters)
         executor, kind = make_executor(context=node.context)
         executor.add_node(node)
         settle_garbage_collector()
-        stop.starting = False
         return node, executor, kind
     except (StartupInterrupted, KeyboardInterrupt):
         raise stop.interrupted_startup(node_class) from None
