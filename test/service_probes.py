@@ -25,8 +25,8 @@ of input is expected to get, what it got, and the slowest answer of the class (w
 test machine, which may be loaded: a bound, not a benchmark); inputs are drawn by hypothesis,
 derandomized: every run sends the same ones. Fault sections: what was injected, what is
 expected, what was measured in the last run. Regenerate with
-`python -m pytest test/robustness test/arm_control/nodes/test_closed_loop_safety.py
-test/arm_control/nodes/test_closed_loop_faults.py test/arm_control/test_bringup.py`
+`python -m pytest test/robustness test/control/nodes/test_closed_loop_safety.py
+test/control/nodes/test_closed_loop_faults.py test/control/test_bringup.py`
 (the soak is a benchmark, not a test: `python -m bench.bench_soak`, docs/bench.md).
 """
 

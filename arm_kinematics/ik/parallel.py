@@ -26,7 +26,7 @@ axes 2, 3, 4. Pure Python floats: at this size a numpy call costs more than the 
 This is the textbook formulation. solve_ik runs its compiled port
 (arm_kinematics/_native/analytic_ik_parallel.hpp, built from this solver's constants by
 :mod:`arm_kinematics.ik.native`) unless the kernel is not built; the tests compare the two
-(test/arm_kinematics/test_ik_native.py).
+(test/kinematics/test_ik_native.py).
 """
 import math
 

@@ -25,7 +25,7 @@ wrist singularity) take the free angle from the seed.
 This is the textbook formulation. solve_ik runs its compiled port
 (arm_kinematics/_native/analytic_ik_pieper.hpp, built from this solver's constants by
 :mod:`arm_kinematics.ik.native`) unless the kernel is not built; the tests compare the two
-(test/arm_kinematics/test_ik_native.py).
+(test/kinematics/test_ik_native.py).
 """
 import math
 
