@@ -16,14 +16,20 @@ PUMA = str(ROBOTS / "puma560.yaml")
 Q0 = [0.0, -0.5, 0.3, 0.0, 0.4, 0.0]
 
 
-def test_brakes_at_start_up_emergency_stop_release_and_timeout(ros):
+def effort_driver(ros):
+    """A real-time effort sim_driver (200 Hz states, command_timeout 0.3 s) and the test's view:
+    (model, states, status, the /joint_commands publisher)."""
     model = RobotModel.from_yaml(PUMA)
     ros.start("sim_driver", {"robot": PUMA, "command_interface": "effort", "publish_rate": 200.0,
                              "command_timeout": 0.3, "initial_positions": Q0})
     states, status = [], []
     ros.node.create_subscription(JointState, "/joint_states", states.append, RELIABLE)
     ros.node.create_subscription(DiagnosticStatus, "/sim_driver/status", status.append, LATCHED)
-    commands = ros.node.create_publisher(JointState, "/joint_commands", RELIABLE)
+    return model, states, status, ros.node.create_publisher(JointState, "/joint_commands", RELIABLE)
+
+
+def test_brakes_at_start_up_emergency_stop_release_and_timeout(ros):
+    model, states, status, commands = effort_driver(ros)
     ros.spin_until(lambda: len(states) > 100, 30.0, "0.5 s of joint states")
     ros.wait_for_subscriber(commands)
     # Start-up: the brakes hold the initial pose against gravity (no command yet).
@@ -72,13 +78,7 @@ def test_a_stale_command_does_not_release_the_timeout_brake(ros):
     by a cut link and delivered when it heals) is refused and counted on ~/status; the timeout
     brake holds. A command stamped with the newest state's stamp (as arm_controller does), or
     unstamped (a user's `ros2 topic pub`), is taken and releases it."""
-    model = RobotModel.from_yaml(PUMA)
-    ros.start("sim_driver", {"robot": PUMA, "command_interface": "effort", "publish_rate": 200.0,
-                             "command_timeout": 0.3, "initial_positions": Q0})
-    states, status = [], []
-    ros.node.create_subscription(JointState, "/joint_states", states.append, RELIABLE)
-    ros.node.create_subscription(DiagnosticStatus, "/sim_driver/status", status.append, LATCHED)
-    commands = ros.node.create_publisher(JointState, "/joint_commands", RELIABLE)
+    model, states, status, commands = effort_driver(ros)
     ros.spin_until(lambda: states and status, 30.0, "a joint state and the status")
     ros.wait_for_subscriber(commands)
     hold = gravity_torques(model, np.array(Q0)).tolist()
