@@ -103,6 +103,8 @@ def test_killed_controller_brakes_and_a_restarted_one_resynchronises(ros):
     # Found in the states once they are all here (this process's view of states and commands lags,
     # and may still hold a brake from before the kill: a controller stalled over 1 s by the load).
     def brake_and_rest():
+        if not commands:            # none delivered to this process yet (its view lags): wait for them
+            return None
         stamp, effort = max(commands, key=lambda c: c[0])
         after = states[start:]
         applied = next((s[0] for s in after if s[0] > stamp and np.array_equal(s[3], effort)), stamp)
