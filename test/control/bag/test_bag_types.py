@@ -92,13 +92,19 @@ def test_arm_bag_types_builds_them_and_the_player_replays_them_byte_identical(ro
     listener = ros.start("python", args=[LISTENER, "--prefix", str(prefix), "--type",
                                          "example_interfaces/srv/AddTwoInts_Event", "--topic", topic,
                                          "--count", str(len(want)), "--out", str(out)])
+    # Looping: the listener seeing the player's writer does not mean the writer has matched the
+    # listener yet (discovery is one-sided), and what a writer sends before that is lost to the
+    # reader; so the bag plays round and round and any len(want) messages in a row must be the
+    # bag's, in its order, from some message on (a rotation of it), each byte-identical.
     player = ros.start("bag_player", {"bag": str(bag), "type_prefix": str(prefix), "topics": [topic],
-                                      "start_paused": True})
+                                      "start_paused": True, "loop": True})
     ros.spin_until(out.exists, 120.0, "the listener to match the player's publisher")
     ros.call(ros.node.create_client(Trigger, "/bag_player/resume"), Trigger.Request())
-    ros.processes.remove(player)
     ros.processes.remove(listener)
     assert listener.popen.wait(timeout=180) == 0, listener.log()
-    assert player.popen.wait(timeout=60) == 0, player.log()
+    assert player.stop() == 0, player.log()
+    ros.processes.remove(player)
     got = [bytes.fromhex(h) for h in json.loads(out.read_text())["messages"]]
-    assert len(want) > 0 and len(got) == len(want) and all(map(same_cdr, got, want))
+    assert len(want) > 0 and len(got) == len(want)
+    assert any(all(map(same_cdr, got, want[k:] + want[:k])) for k in range(len(want))), \
+        "the messages received are not the bag's, in its order"
