@@ -59,15 +59,17 @@ def test_lockstep_follows_a_goal_with_every_command_interface(ros, interface):
     # Stamped 0 = "start now": a lockstep loop runs as fast as the machine lets it, so any margin
     # ahead of the last state this test saw (its view lags) may already be past when the goal
     # arrives (0.5 s ahead was, on a fast run: OLD_HEADER_TIMESTAMP). The end is read in the states
-    # that follow the result: 0.1 s of simulated time after the last one seen then.
+    # that follow the result: this test's view lags the loop (by more simulated time the faster the
+    # loop runs), so the states are followed until the arm is at the target, where it holds.
     result, wall = loop.goal(start=0.0)
     assert result.error_code == SUCCESSFUL, result.error_string
     assert wall < 60.0
-    after = seconds(loop.states[-1]) + 0.1
-    ros.spin_until(lambda: seconds(loop.states[-1]) >= after, 30.0, "0.1 s after the move")
-    error = np.abs(np.array(loop.states[-1].position) - TARGET).max()
-    print(f"\n{interface}: SUCCESSFUL in {wall:.2f} s wall, final error {error:.2e} rad")
-    assert error < 0.01
+
+    def error():
+        return np.abs(np.array(loop.states[-1].position) - TARGET).max()
+    ros.spin_until(lambda: error() < 0.01, 30.0, f"the states to show the arm at the target "
+                   f"(last {seconds(loop.states[-1]):.3f} s, error {error():.3g} rad)")
+    print(f"\n{interface}: SUCCESSFUL in {wall:.2f} s wall, final error {error():.2e} rad")
     assert f"sending {interface} commands" in loop.controller.log()
 
 
