@@ -8,17 +8,13 @@ Not covered: states both slow and late (25-70 ms, applied an interval or two lat
 or without the schedule: the wrist's servo scaled that far down (s < 0.01) no longer holds the
 uncompensated coupling and the delayed gravity terms; computed torque holds there
 (test_stability_sampling.py). docs/controllers.md says so."""
-import math
-import warnings
-
 import numpy as np
 import pytest
+from loop_at_rest import held_at_rest
 from stability_rig import load_model
 
 from arm_control.controllers import JointPDController, JointPDGains, MeasuredState
 from arm_control.nodes.controller_parameters import GAIN_PARAMETERS
-from arm_control.nodes.sim_driver_parameters import default_initial_positions
-from arm_control.simulation import DynamicJointSimulator
 
 DEFAULTS = {gain: default[0] for gain, _, default, _ in GAIN_PARAMETERS["joint_pd"]}
 PID = dict(DEFAULTS, ki=400.0)       # an integral on every joint (the default has none)
@@ -29,30 +25,9 @@ def pd_at_rest(robot, gains, scheduled, interval, delay, seconds=3.0, seed=3):
     hold pose; the state interval drawn from `interval` (s, low and high) and each effort applied
     `delay` intervals late (the state's latency says so) → (max |q̇|, max |q − q_hold|)."""
     model = load_model(robot)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)       # mid-range of ±inf limits
-        q0 = default_initial_positions(model)
-    sim = DynamicJointSimulator(model, q0)
     pd = JointPDController(model, JointPDGains(**dict(gains, integral_limit=0.05)))
-    if not scheduled:
-        pd.schedule.safe_period[:] = math.inf
-    hold = pd.reset(MeasuredState(q0, np.zeros(model.n)))
-    sim.state.position = q0 + 1e-3
-    rng = np.random.default_rng(seed)
-    queue, t, dt, max_qd = [], 0.0, interval[0], 0.0
-    while t < seconds and max_qd < 100.0:
-        s = sim.state
-        latency = delay * float(np.mean(interval))
-        out = pd.compute(MeasuredState(s.position.copy(), s.velocity.copy(), latency=latency), hold, dt)
-        assert out.valid, out.reason
-        queue.append(out.tau)
-        sim.command(queue[max(0, len(queue) - 1 - delay)], np.ones(model.n, dtype=bool))
-        dt = float(rng.uniform(*interval))
-        for _ in range(int(round(dt / 1e-3))):
-            sim.step(1e-3)
-        t += dt
-        max_qd = max(max_qd, float(np.abs(sim.state.velocity).max()))
-    return max_qd, float(np.abs(sim.state.position - q0).max())
+    return held_at_rest(model, pd, scheduled, interval, delay, delay * float(np.mean(interval)),
+                        interval[0], seconds, seed, check=True)
 
 
 @pytest.mark.parametrize("robot", ["PANDA", "UR5"])

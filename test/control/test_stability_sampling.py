@@ -161,35 +161,11 @@ def arm_at_rest(robot, scheduled, delay, seconds=4.0, seed=3):
     machine gave the full suite) and each effort applied `delay` intervals late (the state's
     latency says so: delay × 50 ms, the mean interval), started 1 mrad
     off its hold pose → (max |q̇|, max |q − q_hold| at the end)."""
-    import warnings
-
+    from loop_at_rest import held_at_rest
     from stability_rig import load_model
-
-    from arm_control.nodes.sim_driver_parameters import default_initial_positions
-    from arm_control.simulation import DynamicJointSimulator
     model = load_model(robot)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)       # mid-range of ±inf limits
-        q0 = default_initial_positions(model)
-    sim = DynamicJointSimulator(model, q0)
     ct = ComputedTorqueController(model, ComputedTorqueGains(KP, KV, KI, 0.05))
-    if not scheduled:
-        ct.schedule.safe_period[:] = math.inf
-    hold = ct.reset(MeasuredState(q0, np.zeros(model.n)))
-    sim.state.position = q0 + 1e-3
-    rng = np.random.default_rng(seed)
-    queue, t, dt, max_qd = [], 0.0, 1e-3, 0.0
-    while t < seconds and max_qd < 100.0:
-        s = sim.state
-        out = ct.compute(MeasuredState(s.position.copy(), s.velocity.copy(), latency=delay * 0.05), hold, dt)
-        queue.append(out.tau)
-        sim.command(queue[max(0, len(queue) - 1 - delay)], np.ones(model.n, dtype=bool))
-        dt = float(rng.uniform(0.025, 0.07))
-        for _ in range(int(round(dt / 1e-3))):
-            sim.step(1e-3)
-        t += dt
-        max_qd = max(max_qd, float(np.abs(sim.state.velocity).max()))
-    return max_qd, float(np.abs(sim.state.position - q0).max())
+    return held_at_rest(model, ct, scheduled, (0.025, 0.07), delay, delay * 0.05, 1e-3, seconds, seed)
 
 
 @pytest.mark.parametrize("robot", ["PANDA", "UR5"])
